@@ -1,0 +1,182 @@
+//! The whole robot's controller: platform law and arm law evaluated on sensed values, then the
+//! actuator limits. One immutable parameter struct; its only state (the previous foot points,
+//! for the warm-started projections) is passed in and out explicitly.
+
+use crate::arm::{ArmErrors, ArmGeometry, ArmInput, ArmLaw, measure_arm};
+use crate::error::ControlError;
+use crate::limits::ActuatorLimits;
+use crate::path::Path;
+use crate::platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
+use nalgebra::Vector2;
+
+/// What a controller may see: platform pose of the reference point and the joint angles.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sensors {
+    /// Platform pose (world).
+    pub platform: PlatformPose,
+    /// θ_1..θ_n (rad).
+    pub joints_rad: Vec<f64>,
+}
+
+/// The four actuated quantities.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command {
+    /// Platform (v, ω).
+    pub platform: PlatformVelocity,
+    /// Arm (u1, u2).
+    pub arm: ArmInput,
+}
+
+/// The controller's state between ticks: previous foot points of the two projections.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerState {
+    /// Platform path arc length (m).
+    pub platform_s_m: f64,
+    /// Arm path arc length (m).
+    pub arm_s_m: f64,
+}
+
+/// Everything one evaluation computes, for actuation and for logging.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlOutput {
+    /// The command after actuator limits: what is applied.
+    pub command: Command,
+    /// The command the laws asked for, before limits.
+    pub requested: Command,
+    /// Platform Frenet errors.
+    pub platform: PlatformErrors,
+    /// Lyapunov function (12) of the platform.
+    pub lyapunov: f64,
+    /// Arm Frenet errors.
+    pub arm: ArmErrors,
+    /// End effector (x, z) in the arm base frame (m).
+    pub ee_m: Vector2<f64>,
+    /// det of the matrix the active arm law inverts (K_l or K_s).
+    pub det_k: f64,
+    /// Smallest singular value of that matrix.
+    pub sigma_min_k: f64,
+    /// Yoshikawa manipulability of the end effector through (u1, u2) (m²).
+    pub manipulability: f64,
+    /// Whether the arm law met a (near) singular K and used the damped solution.
+    pub singular: bool,
+    /// Scale applied to the platform velocities by the limits (1 = not limited).
+    pub platform_scale: f64,
+    /// Scale applied to the arm inputs by the limits (1 = not limited).
+    pub arm_scale: f64,
+}
+
+impl ControlOutput {
+    /// Whether either subsystem left the region where its Frenet projection is unique.
+    #[must_use]
+    pub fn left_frenet_region(&self) -> bool {
+        !self.platform.in_region || !self.arm.in_region
+    }
+}
+
+/// Default σ_min(K) below which the arm law switches to damped least squares.
+pub const DEFAULT_SIGMA_THRESHOLD: f64 = 1e-3;
+
+/// Platform and arm laws with their paths, the arm's geometry and the actuator limits.
+#[derive(Debug)]
+pub struct Controller {
+    platform_path: Box<dyn Path>,
+    platform_law: SamsonLaw,
+    arm: ArmGeometry,
+    arm_path: Box<dyn Path>,
+    arm_law: ArmLaw,
+    sigma_threshold: f64,
+    limits: ActuatorLimits,
+}
+
+impl Controller {
+    /// Assembles a controller.
+    ///
+    /// # Errors
+    /// A `sigma_threshold` that is not finite and positive.
+    pub fn new(
+        platform_path: Box<dyn Path>,
+        platform_law: SamsonLaw,
+        arm: ArmGeometry,
+        arm_path: Box<dyn Path>,
+        arm_law: ArmLaw,
+        sigma_threshold: f64,
+        limits: ActuatorLimits,
+    ) -> Result<Self, ControlError> {
+        if !(sigma_threshold.is_finite() && sigma_threshold > 0.0) {
+            return Err(ControlError::invalid("singular_sigma_threshold", sigma_threshold, "must be finite and > 0"));
+        }
+        Ok(Self { platform_path, platform_law, arm, arm_path, arm_law, sigma_threshold, limits })
+    }
+
+    /// The platform's path P(s).
+    #[must_use]
+    pub fn platform_path(&self) -> &dyn Path {
+        self.platform_path.as_ref()
+    }
+    /// The arm's path Π(s), in the arm base frame.
+    #[must_use]
+    pub fn arm_path(&self) -> &dyn Path {
+        self.arm_path.as_ref()
+    }
+    /// The arm's geometry.
+    #[must_use]
+    pub fn arm(&self) -> &ArmGeometry {
+        &self.arm
+    }
+    /// The platform law.
+    #[must_use]
+    pub fn platform_law(&self) -> &SamsonLaw {
+        &self.platform_law
+    }
+    /// The arm law.
+    #[must_use]
+    pub fn arm_law(&self) -> &ArmLaw {
+        &self.arm_law
+    }
+    /// The actuator limits.
+    #[must_use]
+    pub fn limits(&self) -> &ActuatorLimits {
+        &self.limits
+    }
+
+    /// State for the first tick: global projections of the sensed pose.
+    #[must_use]
+    pub fn initial_state(&self, sensors: &Sensors) -> ControllerState {
+        let platform = self.platform_path.project_global(sensors.platform.position_m());
+        let ee_m = self.arm.forward_kinematics_m(&sensors.joints_rad);
+        let arm = self.arm_path.project_global(ee_m);
+        ControllerState { platform_s_m: platform.s_m, arm_s_m: arm.s_m }
+    }
+
+    /// Evaluates both laws and the limits. Never NaN for finite sensors: singular K is
+    /// regularized, a degenerate Frenet frame is clamped and reported through `in_region`.
+    #[must_use]
+    pub fn evaluate(&self, sensors: &Sensors, state: &ControllerState) -> ControlOutput {
+        let platform = PlatformErrors::measure(self.platform_path.as_ref(), &sensors.platform, state.platform_s_m);
+        let requested_platform = self.platform_law.command(&platform);
+        let (arm, jac) = measure_arm(&self.arm, self.arm_path.as_ref(), &sensors.joints_rad, state.arm_s_m);
+        let (requested_arm, sol) = self.arm_law.input(&jac, &arm, self.sigma_threshold);
+        let (platform_cmd, platform_scale) = self.limits.limit_platform(requested_platform);
+        let (arm_cmd, arm_scale) = self.limits.limit_arm(requested_arm);
+        ControlOutput {
+            command: Command { platform: platform_cmd, arm: arm_cmd },
+            requested: Command { platform: requested_platform, arm: requested_arm },
+            lyapunov: self.platform_law.lyapunov(&platform),
+            platform,
+            arm,
+            ee_m: jac.ee_m,
+            det_k: sol.det,
+            sigma_min_k: sol.sigma_min,
+            manipulability: jac.manipulability(),
+            singular: sol.singular,
+            platform_scale,
+            arm_scale,
+        }
+    }
+
+    /// The state to warm-start the next tick from.
+    #[must_use]
+    pub fn next_state(output: &ControlOutput) -> ControllerState {
+        ControllerState { platform_s_m: output.platform.s_m, arm_s_m: output.arm.s_m }
+    }
+}

@@ -1,0 +1,200 @@
+//! The interface every engine implements, and the closed-loop runner that drives engines with
+//! one controller.
+//!
+//! An engine is a plant: it senses (platform pose, joint angles), takes the four actuated
+//! quantities, and advances time. The ideal engine integrates the paper's equations; the
+//! physical engine steps a Rapier scene. The runner, the CSV sink, the tests and the viewer only
+//! see [`Engine`], so they never know which they hold. Per control tick and engine:
+//! sense → control → actuator limits → log → actuate and step.
+//!
+//! Not here: integrators, physics, file formats other than the CSV contract.
+
+mod csv;
+mod runner;
+
+pub use csv::{CSV_BASE_COLUMNS_AFTER_JOINTS, CSV_BASE_COLUMNS_BEFORE_JOINTS, CsvSink, csv_header};
+pub use runner::{
+    EngineReport, RunError, RunOptions, RunReport, SingularPassage, StopReason, Subsystem, run,
+};
+
+use dnmm_control::{Command, ControlOutput, Sensors};
+
+/// What went wrong inside an engine while stepping.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EngineError {
+    /// The state became non-finite or left physical bounds.
+    #[error("diverged at t = {t_s:.6} s: {what}")]
+    Diverged {
+        /// Simulation time (s).
+        t_s: f64,
+        /// What was seen.
+        what: String,
+    },
+    /// The error-controlled integrator could not meet its tolerance.
+    #[error("integrator failed at t = {t_s:.6} s: {what}")]
+    Integrator {
+        /// Simulation time (s).
+        t_s: f64,
+        /// Why.
+        what: String,
+    },
+}
+
+/// A plant the controller can drive: the ideal model or the physical scene.
+pub trait Engine {
+    /// Short name, used as the CSV `engine` column (`ideal`, `physical`).
+    fn name(&self) -> &str;
+    /// Number of arm joints n.
+    fn n_joints(&self) -> usize;
+    /// Simulation time (s).
+    fn time_s(&self) -> f64;
+    /// Writes what a controller may see into `out` (reusing its buffers).
+    fn sense(&self, out: &mut Sensors);
+    /// Sets the command held until the next call.
+    fn actuate(&mut self, command: &Command);
+    /// Advances time by `dt_s` with the held command.
+    ///
+    /// # Errors
+    /// Divergence or integrator failure.
+    fn step(&mut self, dt_s: f64) -> Result<(), EngineError>;
+    /// Advances one control period. `command` is what the controller computed at the start of
+    /// the period; `policy` re-evaluates the controller on any state. The default holds
+    /// `command` (zero-order hold, what a digital controller does); an engine that integrates
+    /// the continuous closed loop evaluates `policy` inside its steps instead.
+    ///
+    /// # Errors
+    /// As [`Engine::step`].
+    fn advance(
+        &mut self,
+        dt_s: f64,
+        command: &Command,
+        policy: &mut dyn FnMut(&Sensors) -> Command,
+    ) -> Result<(), EngineError> {
+        let _ = policy;
+        self.actuate(command);
+        self.step(dt_s)
+    }
+    /// Names of extra diagnostic values (appended to the CSV after the contract's columns).
+    fn diagnostic_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Current diagnostic values, in the order of [`Engine::diagnostic_names`].
+    fn diagnostics(&self, out: &mut Vec<f64>) {
+        out.clear();
+    }
+}
+
+/// One logged control tick of one engine.
+#[derive(Clone, Copy, Debug)]
+pub struct Tick<'a> {
+    /// Engine name.
+    pub engine: &'a str,
+    /// Index of the engine in the run (0-based).
+    pub engine_index: usize,
+    /// Tick number (0 at t = 0).
+    pub index: u64,
+    /// Time (s).
+    pub t_s: f64,
+    /// What was sensed.
+    pub sensors: &'a Sensors,
+    /// What the controller computed from it.
+    pub output: &'a ControlOutput,
+    /// The engine's diagnostics at this tick.
+    pub diagnostics: &'a [f64],
+}
+
+/// Description of an engine taking part in a run, given to sinks before the first tick.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EngineInfo {
+    /// Engine name.
+    pub name: String,
+    /// Number of joints.
+    pub n_joints: usize,
+    /// Diagnostic column names.
+    pub diagnostic_names: Vec<String>,
+}
+
+/// Error of a sink (a CSV file, a recording).
+#[derive(Debug, thiserror::Error)]
+#[error("{what}: {source}")]
+pub struct SinkError {
+    /// What the sink was doing, with its destination.
+    pub what: String,
+    /// The I/O cause.
+    #[source]
+    pub source: std::io::Error,
+}
+
+/// Receives every tick of a run, in order.
+pub trait TickSink {
+    /// Called once before the first tick.
+    ///
+    /// # Errors
+    /// The sink could not start (e.g. write its header).
+    fn begin(&mut self, engines: &[EngineInfo]) -> Result<(), SinkError>;
+    /// Called for every tick of every engine.
+    ///
+    /// # Errors
+    /// The sink could not store the tick.
+    fn record(&mut self, tick: &Tick<'_>) -> Result<(), SinkError>;
+    /// Called once at the end, also after a failure: flush everything.
+    ///
+    /// # Errors
+    /// The sink could not flush.
+    fn finish(&mut self) -> Result<(), SinkError>;
+}
+
+/// A sink that keeps nothing (for benchmarks and runs that only want the report).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NullSink;
+
+impl TickSink for NullSink {
+    fn begin(&mut self, _engines: &[EngineInfo]) -> Result<(), SinkError> {
+        Ok(())
+    }
+    fn record(&mut self, _tick: &Tick<'_>) -> Result<(), SinkError> {
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        Ok(())
+    }
+}
+
+/// Forwards every call to several sinks (e.g. a CSV file and a viewer stream).
+#[derive(Default)]
+pub struct FanOut<'a> {
+    sinks: Vec<&'a mut dyn TickSink>,
+}
+
+impl<'a> FanOut<'a> {
+    /// An empty fan-out.
+    #[must_use]
+    pub fn new() -> Self {
+        Self { sinks: Vec::new() }
+    }
+    /// Adds a sink.
+    pub fn push(&mut self, sink: &'a mut dyn TickSink) {
+        self.sinks.push(sink);
+    }
+}
+
+impl TickSink for FanOut<'_> {
+    fn begin(&mut self, engines: &[EngineInfo]) -> Result<(), SinkError> {
+        self.sinks.iter_mut().try_for_each(|s| s.begin(engines))
+    }
+    fn record(&mut self, tick: &Tick<'_>) -> Result<(), SinkError> {
+        self.sinks.iter_mut().try_for_each(|s| s.record(tick))
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        // Flush every sink even if one fails; report the first failure.
+        let mut first = Ok(());
+        for s in &mut self.sinks {
+            let r = s.finish();
+            if first.is_ok() {
+                first = r;
+            }
+        }
+        first
+    }
+}

@@ -1,0 +1,222 @@
+//! The ideal engine: the paper's kinematics, (9) for the platform and (3)–(4) for the arm,
+//! integrated exactly enough to be the reference for the physical engine.
+//!
+//! Two modes:
+//! - [`IdealMode::Sampled`]: what a digital controller and the physical engine see. The command
+//!   is held over the control period (zero-order hold) and the kinematics are integrated with
+//!   classical RK4 on `substeps` equal substeps.
+//! - [`IdealMode::Continuous`]: the paper's mathematics. The controller is evaluated inside every
+//!   stage of an error-controlled Dormand–Prince 5(4) integrator, so the closed loop is the
+//!   continuous-time one up to the tolerance.
+//!
+//! Not here: control laws (they come in through [`Engine::advance`]'s policy) and logging.
+
+mod integrate;
+
+use dnmm_control::{ArmGeometry, Command, PlatformPose, Sensors};
+use dnmm_engine::{Engine, EngineError};
+
+/// How the ideal engine integrates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IdealMode {
+    /// Zero-order hold over the control period, RK4 on equal substeps.
+    Sampled {
+        /// RK4 substeps per control period (≥ 1).
+        substeps: u32,
+    },
+    /// Controller inside the integrator stages, Dormand–Prince 5(4) with error control.
+    Continuous {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance (state units: m and rad).
+        atol: f64,
+    },
+}
+
+/// The error of building an ideal engine.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum IdealError {
+    /// The initial joint vector does not fit the arm.
+    #[error("initial joints: {got} values for an arm of {expected} joints")]
+    JointCount {
+        /// Given.
+        got: usize,
+        /// Needed.
+        expected: usize,
+    },
+    /// A mode parameter is out of range.
+    #[error("ideal mode: `{field}` = {value}: {reason}")]
+    Mode {
+        /// Which parameter.
+        field: &'static str,
+        /// Its value.
+        value: String,
+        /// Why.
+        reason: &'static str,
+    },
+}
+
+/// The paper's kinematic model of the platform and arm. State: (x, y, θ, θ_1..θ_n).
+#[derive(Clone, Debug)]
+pub struct IdealEngine {
+    arm: ArmGeometry,
+    mode: IdealMode,
+    t_s: f64,
+    state: Vec<f64>,
+    command: Command,
+    work: integrate::Workspace,
+    /// Step size carried between control periods in continuous mode (s).
+    next_step_s: f64,
+    sensors: Sensors,
+}
+
+impl IdealEngine {
+    /// An engine at the given initial pose and joint angles.
+    ///
+    /// # Errors
+    /// Wrong joint count, zero substeps, or tolerances that are not finite and positive.
+    pub fn new(
+        arm: ArmGeometry,
+        pose: PlatformPose,
+        joints_rad: &[f64],
+        mode: IdealMode,
+    ) -> Result<Self, IdealError> {
+        if joints_rad.len() != arm.n_joints() {
+            return Err(IdealError::JointCount { got: joints_rad.len(), expected: arm.n_joints() });
+        }
+        match mode {
+            IdealMode::Sampled { substeps: 0 } => {
+                return Err(IdealError::Mode { field: "substeps", value: "0".into(), reason: "must be ≥ 1" });
+            }
+            IdealMode::Continuous { rtol, atol } => {
+                for (field, v) in [("rtol", rtol), ("atol", atol)] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(IdealError::Mode { field, value: v.to_string(), reason: "must be finite and > 0" });
+                    }
+                }
+            }
+            IdealMode::Sampled { .. } => {}
+        }
+        let mut state = vec![pose.x_m, pose.y_m, pose.theta_rad];
+        state.extend_from_slice(joints_rad);
+        let dim = state.len();
+        Ok(Self {
+            arm,
+            mode,
+            t_s: 0.0,
+            state,
+            command: Command::default(),
+            work: integrate::Workspace::new(dim),
+            next_step_s: 0.0,
+            sensors: Sensors { platform: pose, joints_rad: joints_rad.to_vec() },
+        })
+    }
+
+    /// The integration mode.
+    #[must_use]
+    pub fn mode(&self) -> IdealMode {
+        self.mode
+    }
+
+    /// Full state (x, y, θ, θ_1..θ_n).
+    #[must_use]
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// Accepted and rejected steps of the continuous integrator so far.
+    #[must_use]
+    pub fn step_counts(&self) -> (u64, u64) {
+        (self.work.accepted, self.work.rejected)
+    }
+
+    fn check_finite(&self) -> Result<(), EngineError> {
+        if self.state.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(EngineError::Diverged { t_s: self.t_s, what: format!("non-finite state {:?}", self.state) })
+        }
+    }
+}
+
+/// Writes the sensors seen at `state` into `out`.
+fn sensors_of(state: &[f64], out: &mut Sensors) {
+    out.platform = PlatformPose { x_m: state[0], y_m: state[1], theta_rad: state[2] };
+    out.joints_rad.clear();
+    out.joints_rad.extend_from_slice(&state[3..]);
+}
+
+/// Kinematics (9) and (3)–(4): d(state)/dt for a command.
+fn kinematics(arm: &ArmGeometry, state: &[f64], cmd: &Command, out: &mut [f64]) {
+    let (sin, cos) = state[2].sin_cos();
+    out[0] = cmd.platform.v_m_s * cos;
+    out[1] = cmd.platform.v_m_s * sin;
+    out[2] = cmd.platform.omega_rad_s;
+    arm.joint_rates(&state[3..], cmd.arm, &mut out[3..]);
+}
+
+impl Engine for IdealEngine {
+    fn name(&self) -> &str {
+        "ideal"
+    }
+    fn n_joints(&self) -> usize {
+        self.arm.n_joints()
+    }
+    fn time_s(&self) -> f64 {
+        self.t_s
+    }
+    fn sense(&self, out: &mut Sensors) {
+        sensors_of(&self.state, out);
+    }
+    fn actuate(&mut self, command: &Command) {
+        self.command = *command;
+    }
+    fn step(&mut self, dt_s: f64) -> Result<(), EngineError> {
+        let substeps = match self.mode {
+            IdealMode::Sampled { substeps } => substeps,
+            // Holding a command in continuous mode: one error-controlled span.
+            IdealMode::Continuous { .. } => {
+                let cmd = self.command;
+                let mut hold = |_: &Sensors| cmd;
+                return self.advance(dt_s, &cmd, &mut hold);
+            }
+        };
+        let h = dt_s / f64::from(substeps);
+        let (arm, cmd) = (&self.arm, self.command);
+        for _ in 0..substeps {
+            self.work.rk4(&mut self.state, h, |y, dy| kinematics(arm, y, &cmd, dy));
+        }
+        self.t_s += dt_s;
+        self.check_finite()
+    }
+    fn advance(
+        &mut self,
+        dt_s: f64,
+        command: &Command,
+        policy: &mut dyn FnMut(&Sensors) -> Command,
+    ) -> Result<(), EngineError> {
+        let IdealMode::Continuous { rtol, atol } = self.mode else {
+            self.actuate(command);
+            return self.step(dt_s);
+        };
+        let arm = &self.arm;
+        let sensors = &mut self.sensors;
+        let mut rhs = |y: &[f64], dy: &mut [f64]| {
+            sensors_of(y, sensors);
+            let cmd = policy(sensors);
+            kinematics(arm, y, &cmd, dy);
+        };
+        let t0 = self.t_s;
+        let h0 = if self.next_step_s > 0.0 { self.next_step_s } else { dt_s.min(1e-3) };
+        match self.work.dopri45(&mut self.state, dt_s, h0, rtol, atol, &mut rhs) {
+            Ok(h_next) => {
+                self.next_step_s = h_next;
+                self.t_s = t0 + dt_s;
+                self.command = *command;
+                self.check_finite()
+            }
+            Err(what) => Err(EngineError::Integrator { t_s: t0, what }),
+        }
+    }
+}

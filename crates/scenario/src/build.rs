@@ -1,0 +1,185 @@
+//! Domain checks and construction of the controller and initial state from a [`Scenario`].
+
+use crate::error::ScenarioError;
+use crate::types::{ArmLawKind, Direction, PathSpec, Scenario, SegmentToml};
+use dnmm_control::{
+    ActuatorLimits, ArmGeometry, ArmLaw, Circle, Composite, ControlError, Controller, Line, Path,
+    PlatformPose, SamsonLaw, SegmentSpec, Turn,
+};
+use nalgebra::{Matrix2, Vector2};
+
+/// A checked scenario turned into the objects a run needs.
+#[derive(Debug)]
+pub struct Built {
+    /// The controller, shared by every engine of the run.
+    pub controller: Controller,
+    /// Initial platform pose.
+    pub initial_pose: PlatformPose,
+    /// Initial joint angles (rad).
+    pub initial_joints_rad: Vec<f64>,
+    /// Things that are allowed but probably not meant (printed by the CLI).
+    pub warnings: Vec<String>,
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn invalid(&self, field: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> ScenarioError {
+        ScenarioError::Invalid { file: self.file.to_owned(), field: field.into(), value: value.to_string(), reason: reason.into() }
+    }
+
+    /// Prefixes a control-crate error's relative field with where it sits in the file.
+    fn from_control(&self, prefix: &str, e: ControlError) -> ScenarioError {
+        match e {
+            ControlError::InvalidParameter { field, value, reason } => {
+                let field = if prefix.is_empty() { field } else { format!("{prefix}.{field}") };
+                ScenarioError::Invalid { file: self.file.to_owned(), field, value, reason }
+            }
+            other => self.invalid(prefix, "?", other.to_string()),
+        }
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<(), ScenarioError> {
+        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(self.invalid(field, v, "must be finite and > 0")) }
+    }
+
+    fn path(&self, prefix: &str, spec: &PathSpec) -> Result<Box<dyn Path>, ScenarioError> {
+        let v2 = |a: [f64; 2]| Vector2::new(a[0], a[1]);
+        let path: Box<dyn Path> = match spec {
+            PathSpec::Line(l) => Box::new(Line::new(v2(l.origin_m), l.heading_rad).map_err(|e| self.from_control(prefix, e))?),
+            PathSpec::Circle(c) => {
+                let turn = match c.direction {
+                    Direction::CounterClockwise => Turn::Left,
+                    Direction::Clockwise => Turn::Right,
+                };
+                Box::new(Circle::new(v2(c.center_m), c.radius_m, turn, c.start_angle_rad).map_err(|e| self.from_control(prefix, e))?)
+            }
+            PathSpec::Composite(c) => {
+                let mut specs = Vec::with_capacity(c.segments.len());
+                for (i, seg) in c.segments.iter().enumerate() {
+                    let field = format!("{prefix}.segments[{i}]");
+                    specs.push(match seg {
+                        SegmentToml::Line(l) => {
+                            self.positive(&format!("{field}.length_m"), l.length_m)?;
+                            SegmentSpec::Line { length_m: l.length_m }
+                        }
+                        SegmentToml::Arc(a) => {
+                            self.positive(&format!("{field}.radius_m"), a.radius_m)?;
+                            if a.angle_rad == 0.0 {
+                                return Err(self.invalid(format!("{field}.angle_rad"), a.angle_rad, "must be nonzero"));
+                            }
+                            SegmentSpec::Arc { radius_m: a.radius_m, angle_rad: a.angle_rad }
+                        }
+                    });
+                }
+                Box::new(Composite::new(v2(c.start_m), c.heading_rad, &specs, c.closed).map_err(|e| self.from_control(prefix, e))?)
+            }
+        };
+        Ok(path)
+    }
+}
+
+impl Scenario {
+    /// Checks every value against its domain and builds the controller and initial state.
+    /// `file` names the scenario in messages.
+    ///
+    /// # Errors
+    /// The first field out of its domain, or an initial point outside a Frenet region.
+    pub fn build(&self, file: &str) -> Result<Built, ScenarioError> {
+        let cx = Ctx { file };
+        let mut warnings = Vec::new();
+        let sim = &self.simulation;
+        cx.positive("simulation.duration_s", sim.duration_s)?;
+        cx.positive("simulation.control_period_s", sim.control_period_s)?;
+        if sim.control_period_s > sim.duration_s {
+            return Err(cx.invalid("simulation.control_period_s", sim.control_period_s, format!("exceeds the duration {} s", sim.duration_s)));
+        }
+        let periods = sim.duration_s / sim.control_period_s;
+        if periods > 1e9 {
+            return Err(cx.invalid("simulation.control_period_s", sim.control_period_s, format!("gives {periods:.3e} ticks; at most 1e9 are allowed")));
+        }
+        if (periods - periods.round()).abs() > 1e-6 * periods {
+            warnings.push(format!(
+                "simulation.duration_s = {} is not a whole number of control periods; the run lasts {} periods",
+                sim.duration_s,
+                periods.round()
+            ));
+        }
+        if self.ideal.substeps == 0 || self.ideal.substeps > 100_000 {
+            return Err(cx.invalid("ideal.substeps", self.ideal.substeps, "must be between 1 and 100000"));
+        }
+        cx.positive("ideal.rtol", self.ideal.rtol)?;
+        cx.positive("ideal.atol", self.ideal.atol)?;
+        let l = &self.limits;
+        let limits = ActuatorLimits::new(l.u1_rad_s, l.u2_rad_s, l.v_m_s, l.omega_rad_s).map_err(|e| cx.from_control("limits", e))?;
+
+        let p = &self.platform;
+        let platform_path = cx.path("platform.path", &p.path)?;
+        let c = &p.controller;
+        let platform_law = SamsonLaw::new(c.v_m_s, c.k2_per_m2, c.k3_per_s).map_err(|e| cx.from_control("platform.controller", e))?;
+        let initial_pose = PlatformPose { x_m: p.initial.x_m, y_m: p.initial.y_m, theta_rad: p.initial.theta_rad };
+        let proj = platform_path.project_global(initial_pose.position_m());
+        if !proj.in_region {
+            return Err(cx.invalid(
+                "platform.initial",
+                format!("({}, {})", initial_pose.x_m, initial_pose.y_m),
+                format!("outside the region where the projection onto platform.path is unique (l = {:.4} m)", proj.l_m),
+            ));
+        }
+
+        let a = &self.arm;
+        let arm = ArmGeometry::new(a.link_lengths_m.clone(), a.gear_ratios.clone()).map_err(|e| cx.from_control("arm", e))?;
+        if a.initial_joints_rad.len() != arm.n_joints() {
+            return Err(cx.invalid(
+                "arm.initial_joints_rad",
+                format!("{:?}", a.initial_joints_rad),
+                format!("needs {} angles, one per link", arm.n_joints()),
+            ));
+        }
+        let arm_path = cx.path("arm.path", &a.path)?;
+        let ee_m = arm.forward_kinematics_m(&a.initial_joints_rad);
+        let proj = arm_path.project_global(ee_m);
+        if !proj.in_region {
+            return Err(cx.invalid(
+                "arm.initial_joints_rad",
+                format!("{:?}", a.initial_joints_rad),
+                format!(
+                    "puts the end effector at ({:.4}, {:.4}) m, outside the region where the projection onto arm.path is unique (l_m = {:.4} m)",
+                    ee_m.x, ee_m.y, proj.l_m
+                ),
+            ));
+        }
+        if let Some(w) = reach_warning(&arm, arm_path.as_ref()) {
+            warnings.push(w);
+        }
+        let ac = &a.controller;
+        let law = match ac.law {
+            ArmLawKind::Orientation => {
+                let m = ac.lambda_per_s;
+                ArmLaw::orientation(Matrix2::new(m[0][0], m[0][1], m[1][0], m[1][1]))
+            }
+            ArmLawKind::NoOrientation => ArmLaw::no_orientation(ac.lambda_l_per_s, ac.v2_m_s),
+        }
+        .map_err(|e| cx.from_control("arm.controller", e))?;
+        let controller = Controller::new(platform_path, platform_law, arm, arm_path, law, ac.singular_sigma_threshold, limits, )
+            .map_err(|e| cx.from_control("arm.controller", e))?;
+        Ok(Built { controller, initial_pose, initial_joints_rad: a.initial_joints_rad.clone(), warnings })
+    }
+}
+
+/// A warning when part of a bounded arm path lies beyond the arm's reach.
+fn reach_warning(arm: &ArmGeometry, path: &dyn Path) -> Option<String> {
+    let length = path.length_m();
+    if !length.is_finite() {
+        return None;
+    }
+    let reach = arm.reach_m();
+    let farthest = (0..=512)
+        .map(|i| path.point_m(length * f64::from(i) / 512.0).norm())
+        .fold(0.0, f64::max);
+    (farthest > reach).then(|| {
+        format!("arm.path reaches {farthest:.3} m from the arm base, beyond the arm's reach of {reach:.3} m: the end effector cannot follow all of it")
+    })
+}

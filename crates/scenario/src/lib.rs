@@ -1,0 +1,28 @@
+//! Scenario files of dnmm: the serde schema, loading with `--set` overrides, and the domain
+//! checks that turn a file into a [`dnmm_control::Controller`] and an initial state.
+//!
+//! Every failure is a [`ScenarioError`] naming the file, the field (as a dotted path) and the
+//! value. Not here: engines and integration settings beyond their plain values.
+
+mod build;
+mod error;
+mod load;
+mod types;
+
+pub use build::Built;
+pub use error::ScenarioError;
+pub use load::{Override, Segment, load_file, load_str};
+pub use types::*;
+
+/// Scenarios compiled into the binary, by name: the first is the default.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("paper-orientation", include_str!("../../../assets/scenarios/paper-orientation.toml")),
+    ("paper-no-orientation", include_str!("../../../assets/scenarios/paper-no-orientation.toml")),
+    ("paper-orientation-singular", include_str!("../../../assets/scenarios/paper-orientation-singular.toml")),
+];
+
+/// The built-in scenario `name`, if there is one, as (display name, text).
+#[must_use]
+pub fn builtin(name: &str) -> Option<(String, &'static str)> {
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(n, text)| (format!("<built-in {n}>"), *text))
+}

@@ -1,0 +1,282 @@
+//! The scenario file's schema. Every field is documented with its unit; the TOML files in
+//! `assets/scenarios/` carry the same documentation as comments.
+
+use serde::Deserialize;
+
+/// A whole scenario: what to simulate, how, and with which controllers.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name, shown in reports.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Timing.
+    pub simulation: Simulation,
+    /// How the ideal engine integrates.
+    #[serde(default)]
+    pub ideal: Ideal,
+    /// Actuator limits shared by both engines; absent means unlimited.
+    #[serde(default)]
+    pub limits: Limits,
+    /// The wheeled platform.
+    pub platform: Platform,
+    /// The arm.
+    pub arm: Arm,
+}
+
+/// Timing of a run.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Simulated duration (s), > 0.
+    pub duration_s: f64,
+    /// Control period (s), > 0 and ≤ the duration.
+    pub control_period_s: f64,
+}
+
+/// Integration mode of the ideal engine.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum IdealModeKind {
+    /// Zero-order hold over the control period, RK4 substeps.
+    #[default]
+    Sampled,
+    /// Controller inside an error-controlled integrator.
+    Continuous,
+}
+
+/// Ideal engine settings.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ideal {
+    /// `sampled` (default) or `continuous`.
+    #[serde(default)]
+    pub mode: IdealModeKind,
+    /// RK4 substeps per control period in sampled mode (≥ 1).
+    #[serde(default = "default_substeps")]
+    pub substeps: u32,
+    /// Relative tolerance of the continuous integrator.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Absolute tolerance of the continuous integrator (m, rad).
+    #[serde(default = "default_atol")]
+    pub atol: f64,
+}
+
+fn default_substeps() -> u32 {
+    1
+}
+fn default_rtol() -> f64 {
+    1e-10
+}
+fn default_atol() -> f64 {
+    1e-12
+}
+
+impl Default for Ideal {
+    fn default() -> Self {
+        Self { mode: IdealModeKind::default(), substeps: default_substeps(), rtol: default_rtol(), atol: default_atol() }
+    }
+}
+
+/// Actuator limits; each one optional.
+#[derive(Clone, Debug, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// |u1| bound (rad/s).
+    pub u1_rad_s: Option<f64>,
+    /// |u2| bound (rad/s).
+    pub u2_rad_s: Option<f64>,
+    /// |v| bound (m/s).
+    pub v_m_s: Option<f64>,
+    /// |ω| bound (rad/s).
+    pub omega_rad_s: Option<f64>,
+}
+
+/// The platform: start, path, law.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Platform {
+    /// Initial pose of the reference point M (axle midpoint).
+    pub initial: Pose,
+    /// Path P(s) in the world plane.
+    pub path: PathSpec,
+    /// Samson & Ait-Abderrahim gains.
+    pub controller: PlatformController,
+}
+
+/// A planar pose.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// x (m).
+    pub x_m: f64,
+    /// y (m).
+    pub y_m: f64,
+    /// Heading from the x axis (rad).
+    pub theta_rad: f64,
+}
+
+/// Gains of the law (11).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformController {
+    /// Constant forward speed v (m/s).
+    pub v_m_s: f64,
+    /// k2 (1/m²), > 0.
+    pub k2_per_m2: f64,
+    /// k3 (1/s), > 0.
+    pub k3_per_s: f64,
+}
+
+/// A planar path, parameterized by arc length.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum PathSpec {
+    /// An unbounded straight line.
+    Line(LineSpec),
+    /// A full circle.
+    Circle(CircleSpec),
+    /// A G1 route of line and arc segments.
+    Composite(CompositeSpec),
+}
+
+/// An unbounded line; s = 0 at `origin_m`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LineSpec {
+    /// A point of the line (m).
+    pub origin_m: [f64; 2],
+    /// Direction of travel (rad).
+    pub heading_rad: f64,
+}
+
+/// Direction of travel around a circle.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Direction {
+    /// Turning left, curvature +1/r.
+    CounterClockwise,
+    /// Turning right, curvature −1/r.
+    Clockwise,
+}
+
+/// A full circle; s = 0 at polar angle `start_angle_rad` about the centre.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Centre (m).
+    pub center_m: [f64; 2],
+    /// Radius (m), > 0.
+    pub radius_m: f64,
+    /// `clockwise` or `counter-clockwise`.
+    pub direction: Direction,
+    /// Polar angle of the point s = 0 (rad).
+    #[serde(default)]
+    pub start_angle_rad: f64,
+}
+
+/// A route of segments from a start pose; each segment starts where the last ended, tangent to it.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CompositeSpec {
+    /// Start point (m).
+    pub start_m: [f64; 2],
+    /// Start heading (rad).
+    pub heading_rad: f64,
+    /// Whether the route closes on itself (checked).
+    #[serde(default)]
+    pub closed: bool,
+    /// The segments, in order.
+    pub segments: Vec<SegmentToml>,
+}
+
+/// One segment of a composite route.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum SegmentToml {
+    /// Straight.
+    Line(LineSegment),
+    /// Circular arc.
+    Arc(ArcSegment),
+}
+
+/// A straight segment.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LineSegment {
+    /// Length (m), > 0.
+    pub length_m: f64,
+}
+
+/// An arc segment.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ArcSegment {
+    /// Radius (m), > 0.
+    pub radius_m: f64,
+    /// Signed turn (rad): > 0 left, < 0 right.
+    pub angle_rad: f64,
+}
+
+/// The arm: geometry, start, path, law.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Arm {
+    /// l_1..l_n (m), n ≥ 2, each > 0.
+    pub link_lengths_m: Vec<f64>,
+    /// a_2..a_n, each > 0 (dimensionless).
+    pub gear_ratios: Vec<f64>,
+    /// θ_1..θ_n at t = 0 (rad).
+    pub initial_joints_rad: Vec<f64>,
+    /// Π(s) in the arm base frame (x forward, z up).
+    pub path: PathSpec,
+    /// The arm law and its gains.
+    pub controller: ArmController,
+}
+
+/// Which of the paper's arm laws.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ArmLawKind {
+    /// (19): regulate (l_m, θ̃_m).
+    Orientation,
+    /// (21)–(22): regulate l_m and move along Π at ṡ = v2.
+    NoOrientation,
+}
+
+/// Arm law parameters (each law reads its own).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ArmController {
+    /// `orientation` or `no-orientation`.
+    pub law: ArmLawKind,
+    /// Λ of (19), symmetric positive definite (1/s).
+    #[serde(default = "default_lambda")]
+    pub lambda_per_s: [[f64; 2]; 2],
+    /// Λ of (22) for l_m (1/s), > 0.
+    #[serde(default = "default_lambda_l")]
+    pub lambda_l_per_s: f64,
+    /// v2 of (22): speed along Π (m/s).
+    #[serde(default = "default_v2")]
+    pub v2_m_s: f64,
+    /// σ_min(K) below which the law is regularized (damped least squares) and a singular
+    /// passage is reported.
+    #[serde(default = "default_sigma")]
+    pub singular_sigma_threshold: f64,
+}
+
+fn default_lambda() -> [[f64; 2]; 2] {
+    [[1.0, 0.0], [0.0, 1.0]]
+}
+fn default_lambda_l() -> f64 {
+    1.0
+}
+fn default_v2() -> f64 {
+    0.1
+}
+fn default_sigma() -> f64 {
+    dnmm_control::controller::DEFAULT_SIGMA_THRESHOLD
+}

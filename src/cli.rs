@@ -1,0 +1,233 @@
+//! Command line: argument types and the commands they select.
+
+use anyhow::Context as _;
+use clap::{Parser, Subcommand, ValueEnum};
+use dnmm_engine::{CsvSink, Engine, FanOut, NullSink, RunOptions, TickSink};
+use dnmm_ideal::{IdealEngine, IdealMode};
+use dnmm_scenario::{Built, IdealModeKind, Scenario, ScenarioError};
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Doubly nonholonomic mobile manipulator sandbox.
+#[derive(Debug, Parser)]
+#[command(name = "dnmm", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario (the default command: `dnmm` alone runs the built-in paper scenario).
+    Run(RunArgs),
+    /// Check a scenario file (and overrides) without running it.
+    Check(ScenarioArgs),
+    /// List the built-in scenarios, or print one (a commented template for your own).
+    Scenarios {
+        /// Print this built-in scenario's TOML.
+        #[arg(long, value_name = "NAME")]
+        print: Option<String>,
+    },
+}
+
+#[derive(Debug, Clone, clap::Args)]
+struct ScenarioArgs {
+    /// Scenario TOML file, or the name of a built-in scenario (see `dnmm scenarios`).
+    /// Default: the built-in paper-orientation.
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<String>,
+    /// Override a scenario field, e.g. `--set arm.link_lengths_m[2]=0.3` (repeatable); checked
+    /// like the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Override `simulation.duration_s` (s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    duration: Option<f64>,
+}
+
+/// Which engines a run drives with the scenario's controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EngineChoice {
+    /// The paper's kinematic equations.
+    Ideal,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+struct RunArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Engine(s) to run.
+    #[arg(long, value_enum, default_value_t = EngineChoice::Ideal)]
+    engine: EngineChoice,
+    /// Stream to no viewer (runs are headless until the viewer is built in).
+    #[arg(long)]
+    headless: bool,
+    /// Write one CSV row per control tick to this file.
+    #[arg(long, value_name = "OUT.csv")]
+    csv: Option<PathBuf>,
+    /// Print only errors and warnings.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// An error with the exit code it deserves.
+pub struct Failure {
+    pub code: u8,
+    pub error: anyhow::Error,
+}
+
+/// Exit code for bad user input.
+const EXIT_INPUT: u8 = 2;
+/// Exit code for a run that stopped early or could not write its output.
+const EXIT_RUNTIME: u8 = 1;
+
+fn input(error: impl Into<anyhow::Error>) -> Failure {
+    Failure { code: EXIT_INPUT, error: error.into() }
+}
+
+fn runtime(error: impl Into<anyhow::Error>) -> Failure {
+    Failure { code: EXIT_RUNTIME, error: error.into() }
+}
+
+pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
+    match cli.command {
+        None => run(&RunArgs {
+            scenario: ScenarioArgs { scenario: None, overrides: Vec::new(), duration: None },
+            engine: EngineChoice::Ideal,
+            headless: true,
+            csv: None,
+            quiet: false,
+        }),
+        Some(Command::Run(args)) => run(&args),
+        Some(Command::Check(args)) => {
+            let (name, _, built) = load(&args)?;
+            for w in &built.warnings {
+                eprintln!("warning: {w}");
+            }
+            println!("{name}: ok");
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Scenarios { print }) => {
+            match print {
+                Some(name) => {
+                    let (_, text) = dnmm_scenario::builtin(&name).ok_or_else(|| {
+                        input(anyhow::anyhow!("no built-in scenario `{name}`; `dnmm scenarios` lists them"))
+                    })?;
+                    print!("{text}");
+                }
+                None => {
+                    for (name, text) in dnmm_scenario::BUILTIN {
+                        let description = dnmm_scenario::load_str(name, text, &[]).map(|s| s.description).unwrap_or_default();
+                        println!("{name:28} {description}");
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Loads, overrides and checks the scenario; errors are bad input.
+fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
+    let mut overrides = args.overrides.clone();
+    if let Some(d) = args.duration {
+        overrides.push(format!("simulation.duration_s={d:?}"));
+    }
+    let (name, scenario) = match &args.scenario {
+        None => {
+            let (name, text) = dnmm_scenario::builtin("paper-orientation").ok_or_else(|| input(anyhow::anyhow!("the default scenario is missing from this build")))?;
+            let s = dnmm_scenario::load_str(&name, text, &overrides).map_err(input)?;
+            (name, s)
+        }
+        Some(arg) => {
+            let path = PathBuf::from(arg);
+            match dnmm_scenario::builtin(arg) {
+                Some((name, text)) if !path.exists() => {
+                    let s = dnmm_scenario::load_str(&name, text, &overrides).map_err(input)?;
+                    (name, s)
+                }
+                _ => (path.display().to_string(), dnmm_scenario::load_file(&path, &overrides).map_err(input)?),
+            }
+        }
+    };
+    let built = scenario.build(&name).map_err(|e| input(blame_override(e, args)))?;
+    Ok((name, scenario, built))
+}
+
+/// Names the flag when a domain error is about a field the command line set.
+fn blame_override(e: ScenarioError, args: &ScenarioArgs) -> anyhow::Error {
+    let Some(field) = e.field().map(str::to_owned) else {
+        return e.into();
+    };
+    if args.duration.is_some() && field == "simulation.duration_s" {
+        return anyhow::Error::new(e).context("from --duration");
+    }
+    let hit = args.overrides.iter().rev().find(|o| {
+        o.split_once('=').is_some_and(|(k, _)| {
+            let k = k.trim();
+            field == k || field.starts_with(&format!("{k}.")) || field.starts_with(&format!("{k}[")) || k.starts_with(&format!("{field}."))
+                || k.starts_with(&format!("{field}["))
+        })
+    });
+    match hit {
+        Some(o) => anyhow::Error::new(e).context(format!("from --set {o}")),
+        None => e.into(),
+    }
+}
+
+fn ideal_mode(s: &Scenario) -> IdealMode {
+    match s.ideal.mode {
+        IdealModeKind::Sampled => IdealMode::Sampled { substeps: s.ideal.substeps },
+        IdealModeKind::Continuous => IdealMode::Continuous { rtol: s.ideal.rtol, atol: s.ideal.atol },
+    }
+}
+
+fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
+    let (name, scenario, built) = load(&args.scenario)?;
+    for w in &built.warnings {
+        eprintln!("warning: {w}");
+    }
+    let mut ideal = IdealEngine::new(
+        built.controller.arm().clone(),
+        built.initial_pose,
+        &built.initial_joints_rad,
+        ideal_mode(&scenario),
+    )
+    .map_err(input)?;
+    let mut engines: Vec<&mut dyn Engine> = match args.engine {
+        EngineChoice::Ideal => vec![&mut ideal],
+    };
+    let mut csv = match &args.csv {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("--csv {}: cannot create the file", path.display()))
+                .map_err(input)?;
+            Some(CsvSink::new(BufWriter::with_capacity(1 << 16, file), path.display().to_string()))
+        }
+        None => None,
+    };
+    let mut null = NullSink;
+    let mut sinks = FanOut::new();
+    match csv.as_mut() {
+        Some(c) => sinks.push(c),
+        None => sinks.push(&mut null),
+    }
+    let options = RunOptions { duration_s: scenario.simulation.duration_s, control_period_s: scenario.simulation.control_period_s };
+    let started = std::time::Instant::now();
+    let result = dnmm_engine::run(&mut engines, &built.controller, &options, &mut sinks as &mut dyn TickSink);
+    let wall_s = started.elapsed().as_secs_f64();
+    let report = result.context("the run could not write its output").map_err(runtime)?;
+    if !args.quiet {
+        print!("{}", crate::report::summary(&name, &scenario, &report, wall_s, args.csv.as_deref()));
+    }
+    let stopped: Vec<String> = report.engines.iter().filter_map(|e| e.stop.as_ref().map(|s| format!("{}: {s}", e.name))).collect();
+    if stopped.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        for s in &stopped {
+            eprintln!("stopped early: {s}");
+        }
+        Ok(ExitCode::from(EXIT_RUNTIME))
+    }
+}
