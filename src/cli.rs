@@ -83,17 +83,27 @@ const EXIT_INPUT: u8 = 2;
 const EXIT_RUNTIME: u8 = 1;
 
 fn input(error: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: EXIT_INPUT, error: error.into() }
+    Failure {
+        code: EXIT_INPUT,
+        error: error.into(),
+    }
 }
 
 fn runtime(error: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: EXIT_RUNTIME, error: error.into() }
+    Failure {
+        code: EXIT_RUNTIME,
+        error: error.into(),
+    }
 }
 
 pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
     match cli.command {
         None => run(&RunArgs {
-            scenario: ScenarioArgs { scenario: None, overrides: Vec::new(), duration: None },
+            scenario: ScenarioArgs {
+                scenario: None,
+                overrides: Vec::new(),
+                duration: None,
+            },
             engine: EngineChoice::Ideal,
             headless: true,
             csv: None,
@@ -112,13 +122,17 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
             match print {
                 Some(name) => {
                     let (_, text) = dnmm_scenario::builtin(&name).ok_or_else(|| {
-                        input(anyhow::anyhow!("no built-in scenario `{name}`; `dnmm scenarios` lists them"))
+                        input(anyhow::anyhow!(
+                            "no built-in scenario `{name}`; `dnmm scenarios` lists them"
+                        ))
                     })?;
                     print!("{text}");
                 }
                 None => {
                     for (name, text) in dnmm_scenario::BUILTIN {
-                        let description = dnmm_scenario::load_str(name, text, &[]).map(|s| s.description).unwrap_or_default();
+                        let description = dnmm_scenario::load_str(name, text, &[])
+                            .map(|s| s.description)
+                            .unwrap_or_default();
                         println!("{name:28} {description}");
                     }
                 }
@@ -132,11 +146,20 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
 fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
     let mut overrides = args.overrides.clone();
     if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(input(anyhow::anyhow!(
+                "--duration {d}: must be a finite number of seconds > 0"
+            )));
+        }
         overrides.push(format!("simulation.duration_s={d:?}"));
     }
     let (name, scenario) = match &args.scenario {
         None => {
-            let (name, text) = dnmm_scenario::builtin("paper-orientation").ok_or_else(|| input(anyhow::anyhow!("the default scenario is missing from this build")))?;
+            let (name, text) = dnmm_scenario::builtin("paper-orientation").ok_or_else(|| {
+                input(anyhow::anyhow!(
+                    "the default scenario is missing from this build"
+                ))
+            })?;
             let s = dnmm_scenario::load_str(&name, text, &overrides).map_err(input)?;
             (name, s)
         }
@@ -147,11 +170,16 @@ fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
                     let s = dnmm_scenario::load_str(&name, text, &overrides).map_err(input)?;
                     (name, s)
                 }
-                _ => (path.display().to_string(), dnmm_scenario::load_file(&path, &overrides).map_err(input)?),
+                _ => (
+                    path.display().to_string(),
+                    dnmm_scenario::load_file(&path, &overrides).map_err(input)?,
+                ),
             }
         }
     };
-    let built = scenario.build(&name).map_err(|e| input(blame_override(e, args)))?;
+    let built = scenario
+        .build(&name)
+        .map_err(|e| input(blame_override(e, args)))?;
     Ok((name, scenario, built))
 }
 
@@ -166,7 +194,10 @@ fn blame_override(e: ScenarioError, args: &ScenarioArgs) -> anyhow::Error {
     let hit = args.overrides.iter().rev().find(|o| {
         o.split_once('=').is_some_and(|(k, _)| {
             let k = k.trim();
-            field == k || field.starts_with(&format!("{k}.")) || field.starts_with(&format!("{k}[")) || k.starts_with(&format!("{field}."))
+            field == k
+                || field.starts_with(&format!("{k}."))
+                || field.starts_with(&format!("{k}["))
+                || k.starts_with(&format!("{field}."))
                 || k.starts_with(&format!("{field}["))
         })
     });
@@ -178,8 +209,13 @@ fn blame_override(e: ScenarioError, args: &ScenarioArgs) -> anyhow::Error {
 
 fn ideal_mode(s: &Scenario) -> IdealMode {
     match s.ideal.mode {
-        IdealModeKind::Sampled => IdealMode::Sampled { substeps: s.ideal.substeps },
-        IdealModeKind::Continuous => IdealMode::Continuous { rtol: s.ideal.rtol, atol: s.ideal.atol },
+        IdealModeKind::Sampled => IdealMode::Sampled {
+            substeps: s.ideal.substeps,
+        },
+        IdealModeKind::Continuous => IdealMode::Continuous {
+            rtol: s.ideal.rtol,
+            atol: s.ideal.atol,
+        },
     }
 }
 
@@ -203,7 +239,10 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             let file = std::fs::File::create(path)
                 .with_context(|| format!("--csv {}: cannot create the file", path.display()))
                 .map_err(input)?;
-            Some(CsvSink::new(BufWriter::with_capacity(1 << 16, file), path.display().to_string()))
+            Some(CsvSink::new(
+                BufWriter::with_capacity(1 << 16, file),
+                path.display().to_string(),
+            ))
         }
         None => None,
     };
@@ -213,15 +252,32 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         Some(c) => sinks.push(c),
         None => sinks.push(&mut null),
     }
-    let options = RunOptions { duration_s: scenario.simulation.duration_s, control_period_s: scenario.simulation.control_period_s };
+    let options = RunOptions {
+        duration_s: scenario.simulation.duration_s,
+        control_period_s: scenario.simulation.control_period_s,
+    };
     let started = std::time::Instant::now();
-    let result = dnmm_engine::run(&mut engines, &built.controller, &options, &mut sinks as &mut dyn TickSink);
+    let result = dnmm_engine::run(
+        &mut engines,
+        &built.controller,
+        &options,
+        &mut sinks as &mut dyn TickSink,
+    );
     let wall_s = started.elapsed().as_secs_f64();
-    let report = result.context("the run could not write its output").map_err(runtime)?;
+    let report = result
+        .context("the run could not write its output")
+        .map_err(runtime)?;
     if !args.quiet {
-        print!("{}", crate::report::summary(&name, &scenario, &report, wall_s, args.csv.as_deref()));
+        print!(
+            "{}",
+            crate::report::summary(&name, &scenario, &report, wall_s, args.csv.as_deref())
+        );
     }
-    let stopped: Vec<String> = report.engines.iter().filter_map(|e| e.stop.as_ref().map(|s| format!("{}: {s}", e.name))).collect();
+    let stopped: Vec<String> = report
+        .engines
+        .iter()
+        .filter_map(|e| e.stop.as_ref().map(|s| format!("{}: {s}", e.name)))
+        .collect();
     if stopped.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {

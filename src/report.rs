@@ -4,21 +4,47 @@ use dnmm_engine::RunReport;
 use dnmm_scenario::Scenario;
 use std::fmt::Write as _;
 
-pub fn summary(name: &str, scenario: &Scenario, report: &RunReport, wall_s: f64, csv: Option<&std::path::Path>) -> String {
+pub fn summary(
+    name: &str,
+    scenario: &Scenario,
+    report: &RunReport,
+    wall_s: f64,
+    csv: Option<&std::path::Path>,
+) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "scenario {name} ({}), {} s at {} s control period", scenario.name, scenario.simulation.duration_s, scenario.simulation.control_period_s);
+    let _ = writeln!(
+        s,
+        "scenario {name} ({}), {} s at {} s control period",
+        scenario.name, scenario.simulation.duration_s, scenario.simulation.control_period_s
+    );
     for e in &report.engines {
         let _ = writeln!(s, "[{}] {} ticks to t = {:.3} s", e.name, e.ticks, e.end_s);
         if let Some(o) = &e.last {
-            let _ = writeln!(s, "  platform: l = {:+.3e} m, θ̃ = {:+.3e} rad, s = {:.3} m", o.platform.l_m, o.platform.theta_err_rad, o.platform.s_m);
-            let _ = writeln!(s, "  arm:      l_m = {:+.3e} m, θ̃_m = {:+.3e} rad, s_m = {:.4} m", o.arm.l_m, o.arm.theta_err_rad, o.arm.s_m);
+            let _ = writeln!(
+                s,
+                "  platform: l = {:+.3e} m, θ̃ = {:+.3e} rad, s = {:.3} m",
+                o.platform.l_m, o.platform.theta_err_rad, o.platform.s_m
+            );
+            let _ = writeln!(
+                s,
+                "  arm:      l_m = {:+.3e} m, θ̃_m = {:+.3e} rad, s_m = {:.4} m",
+                o.arm.l_m, o.arm.theta_err_rad, o.arm.s_m
+            );
         }
         let _ = writeln!(
             s,
             "  peak inputs: |u1| = {:.3} rad/s, |u2| = {:.3} rad/s (requested {:.3}), |v| = {:.3} m/s, |ω| = {:.3} rad/s",
-            e.peak_u_rad_s[0], e.peak_u_rad_s[1], e.peak_requested_u_rad_s, e.peak_platform[0], e.peak_platform[1]
+            e.peak_u_rad_s[0],
+            e.peak_u_rad_s[1],
+            e.peak_requested_u_rad_s,
+            e.peak_platform[0],
+            e.peak_platform[1]
         );
-        let _ = writeln!(s, "  min |det K| = {:.3e}, min σ(K) = {:.3e}, limited ticks: {}", e.min_abs_det_k, e.min_sigma_k, e.limited_ticks);
+        let _ = writeln!(
+            s,
+            "  min |det K| = {:.3e}, min σ(K) = {:.3e}, limited ticks: {}",
+            e.min_abs_det_k, e.min_sigma_k, e.limited_ticks
+        );
         if e.singular_passages.is_empty() {
             let _ = writeln!(s, "  no singular passage");
         } else {
@@ -39,7 +65,13 @@ pub fn summary(name: &str, scenario: &Scenario, report: &RunReport, wall_s: f64,
         }
     }
     let ticks: u64 = report.engines.iter().map(|e| e.ticks).sum();
-    let _ = writeln!(s, "wall time {:.3} s ({:.2e} ticks/s, {:.0}× real time)", wall_s, ticks as f64 / wall_s.max(1e-9), scenario.simulation.duration_s / wall_s.max(1e-9));
+    let _ = writeln!(
+        s,
+        "wall time {:.3} s ({:.2e} ticks/s, {:.0}× real time)",
+        wall_s,
+        ticks as f64 / wall_s.max(1e-9),
+        scenario.simulation.duration_s / wall_s.max(1e-9)
+    );
     if let Some(p) = csv {
         let _ = writeln!(s, "csv: {}", p.display());
     }

@@ -5,9 +5,17 @@ use std::f64::consts::{PI, TAU};
 /// Wraps an angle to (−π, π].
 #[must_use]
 pub fn wrap_to_pi(angle_rad: f64) -> f64 {
+    // Most callers pass small errors: skip the division.
+    if angle_rad > -PI && angle_rad <= PI {
+        return angle_rad;
+    }
     let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
     // rem_euclid maps +π to −π; the convention here keeps +π.
-    if wrapped <= -PI { wrapped + TAU } else { wrapped }
+    if wrapped <= -PI {
+        wrapped + TAU
+    } else {
+        wrapped
+    }
 }
 
 /// sin(x)/x, evaluated without cancellation or division by zero near x = 0.

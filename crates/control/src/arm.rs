@@ -43,7 +43,11 @@ impl ArmGeometry {
     pub fn new(link_lengths_m: Vec<f64>, gear_ratios: Vec<f64>) -> Result<Self, ControlError> {
         let n = link_lengths_m.len();
         if n < 2 {
-            return Err(ControlError::invalid("link_lengths_m", format!("{link_lengths_m:?}"), "needs n ≥ 2 links"));
+            return Err(ControlError::invalid(
+                "link_lengths_m",
+                format!("{link_lengths_m:?}"),
+                "needs n ≥ 2 links",
+            ));
         }
         if gear_ratios.len() != n - 1 {
             return Err(ControlError::invalid(
@@ -54,15 +58,26 @@ impl ArmGeometry {
         }
         for (i, l) in link_lengths_m.iter().enumerate() {
             if !(l.is_finite() && *l > 0.0) {
-                return Err(ControlError::invalid(format!("link_lengths_m[{i}]"), l, "must be finite and > 0"));
+                return Err(ControlError::invalid(
+                    format!("link_lengths_m[{i}]"),
+                    l,
+                    "must be finite and > 0",
+                ));
             }
         }
         for (i, a) in gear_ratios.iter().enumerate() {
             if !(a.is_finite() && *a > 0.0) {
-                return Err(ControlError::invalid(format!("gear_ratios[{i}]"), a, "must be finite and > 0 (a_i > 0)"));
+                return Err(ControlError::invalid(
+                    format!("gear_ratios[{i}]"),
+                    a,
+                    "must be finite and > 0 (a_i > 0)",
+                ));
             }
         }
-        Ok(Self { link_lengths_m, gear_ratios })
+        Ok(Self {
+            link_lengths_m,
+            gear_ratios,
+        })
     }
 
     /// Number of joints n.
@@ -94,10 +109,13 @@ impl ArmGeometry {
         debug_assert_eq!(q.len(), self.n_joints());
         out[0] = u.u1_rad_s;
         let mut cos_prod = 1.0; // Π_{j ≤ i−2} cos θ_j
-        for i in 1..q.len() {
-            let (sin_prev, cos_prev) = q[i - 1].sin_cos();
-            out[i] = self.gear_ratios[i - 1] * sin_prev * cos_prod * u.u2_rad_s;
-            cos_prod *= cos_prev;
+        let n = q.len();
+        for i in 1..n {
+            out[i] = self.gear_ratios[i - 1] * q[i - 1].sin() * cos_prod * u.u2_rad_s;
+            // The last joint's angle enters no product: skip its cosine.
+            if i + 1 < n {
+                cos_prod *= q[i - 1].cos();
+            }
         }
     }
 
@@ -107,7 +125,14 @@ impl ArmGeometry {
         let n = self.n_joints();
         let mut g = OMatrix::<f64, Dyn, U2>::zeros(n);
         let mut col = vec![0.0; n];
-        self.joint_rates(q, ArmInput { u1_rad_s: 0.0, u2_rad_s: 1.0 }, &mut col);
+        self.joint_rates(
+            q,
+            ArmInput {
+                u1_rad_s: 0.0,
+                u2_rad_s: 1.0,
+            },
+            &mut col,
+        );
         g[(0, 0)] = 1.0;
         for (i, c) in col.iter().enumerate() {
             g[(i, 1)] = *c;
@@ -161,9 +186,9 @@ impl ArmGeometry {
         }
         for k in 0..n {
             let (mut sc, mut ss) = (0.0, 0.0);
-            for i in k..n {
-                sc += self.link_lengths_m[i] * (frame.theta_r_rad - phi[i]).cos();
-                ss += self.link_lengths_m[i] * (frame.theta_r_rad - phi[i]).sin();
+            for (l, p) in self.link_lengths_m[k..].iter().zip(&phi[k..]) {
+                sc += l * (frame.theta_r_rad - p).cos();
+                ss += l * (frame.theta_r_rad - p).sin();
             }
             h[(0, k)] = sc;
             h[(1, k)] = 1.0 - frame.curvature_per_m / denom * ss;
@@ -172,48 +197,55 @@ impl ArmGeometry {
         h
     }
 
-    /// K_l, K_s and the end effector Jacobian in one allocation-free O(n) pass.
+    /// Sums over the links that every Frenet matrix is linear in, in one allocation-free pass
+    /// with n sin/cos evaluations.
     #[must_use]
-    pub fn jacobians(&self, q: &[f64], frame: &PathFrame, l_m: f64) -> ArmJacobians {
-        let (sin_r, cos_r) = frame.theta_r_rad.sin_cos();
-        let c = frame.curvature_per_m;
-        let denom = (1.0 - c * l_m).max(MIN_FRENET_DENOMINATOR);
-        // Swapping the sums of H·G2: Σ_k g_k Σ_{i≥k} h_i = Σ_i h_i G_i with G_i = Σ_{k≤i} g_k.
+    pub fn link_sums(&self, q: &[f64]) -> LinkSums {
+        // Swapping the sums of H·G2: Σ_k g_k Σ_{i≥k} h_i = Σ_i h_i G_i with G_i = Σ_{k≤i} g_k,
+        // and cos(θ_r − φ_i) = cos θ_r cos φ_i + sin θ_r sin φ_i takes θ_r out of the loop.
+        let mut sums = LinkSums::default();
         let (mut phi, mut big_g, mut cos_prod) = (0.0, 0.0, 1.0);
-        let (mut sin_prev, mut cos_prev) = (0.0, 1.0);
-        let (mut a_c, mut a_s, mut b_c, mut b_s) = (0.0, 0.0, 0.0, 0.0);
-        let (mut jx1, mut jz1, mut jx2, mut jz2) = (0.0, 0.0, 0.0, 0.0);
-        let mut ee_m = Vector2::zeros();
+        let (mut sin_phi_prev, mut cos_phi_prev) = (0.0, 1.0);
+        let (mut sin_th_prev, mut cos_th_prev) = (0.0, 1.0);
         for (i, (l, th)) in self.link_lengths_m.iter().zip(q).enumerate() {
             if i >= 1 {
                 // g_i = a_i sin θ_{i−1} Π_{j ≤ i−2} cos θ_j
-                big_g += self.gear_ratios[i - 1] * sin_prev * cos_prod;
-                cos_prod *= cos_prev;
+                big_g += self.gear_ratios[i - 1] * sin_th_prev * cos_prod;
+                cos_prod *= cos_th_prev;
             }
-            (sin_prev, cos_prev) = th.sin_cos();
             phi += th;
             let (sin_phi, cos_phi) = phi.sin_cos();
-            let hc = l * (cos_r * cos_phi + sin_r * sin_phi);
-            let hs = l * (sin_r * cos_phi - cos_r * sin_phi);
-            a_c += hc;
-            a_s += hs;
-            b_c += hc * big_g;
-            b_s += hs * big_g;
-            jx1 -= l * sin_phi;
-            jz1 += l * cos_phi;
-            jx2 -= l * sin_phi * big_g;
-            jz2 += l * cos_phi * big_g;
-            ee_m += *l * Vector2::new(cos_phi, sin_phi);
+            // θ_i = φ_i − φ_{i−1}, without another sin/cos.
+            sin_th_prev = sin_phi * cos_phi_prev - cos_phi * sin_phi_prev;
+            cos_th_prev = cos_phi * cos_phi_prev + sin_phi * sin_phi_prev;
+            (sin_phi_prev, cos_phi_prev) = (sin_phi, cos_phi);
+            let (lc, ls) = (l * cos_phi, l * sin_phi);
+            sums.ee_m += Vector2::new(lc, ls);
+            sums.ee_g_m += Vector2::new(lc * big_g, ls * big_g);
         }
-        let kappa = c / denom;
-        ArmJacobians {
-            k_l: Matrix2::new(a_c, b_c, 1.0 - kappa * a_s, big_g - kappa * b_s),
-            k_s: Matrix2::new(a_c, b_c, a_s / denom, b_s / denom),
-            ee_from_u: Matrix2::new(jx1, jx2, jz1, jz2),
-            ee_m,
-            theta_m_rad: phi,
-        }
+        sums.g_total = big_g;
+        sums.theta_m_rad = phi;
+        sums
     }
+
+    /// K_l, K_s and the end effector Jacobian at q, for a path frame and distance.
+    #[must_use]
+    pub fn jacobians(&self, q: &[f64], frame: &PathFrame, l_m: f64) -> ArmJacobians {
+        ArmJacobians::from_sums(&self.link_sums(q), frame, l_m)
+    }
+}
+
+/// Sums over the links from which forward kinematics and every Frenet matrix follow.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LinkSums {
+    /// (Σ l_i cos φ_i, Σ l_i sin φ_i): the end effector (x, z) (m).
+    pub ee_m: Vector2<f64>,
+    /// The same sums weighted by G_i = Σ_{k≤i} (G2)_{k,2} (m).
+    pub ee_g_m: Vector2<f64>,
+    /// G_n.
+    pub g_total: f64,
+    /// θ_m = φ_n (rad).
+    pub theta_m_rad: f64,
 }
 
 /// The 2 × 2 matrices that map the arm inputs u to error and end effector rates.
@@ -232,6 +264,29 @@ pub struct ArmJacobians {
 }
 
 impl ArmJacobians {
+    /// The matrices from the link sums, a path frame at the foot point and the distance l_m.
+    #[must_use]
+    pub fn from_sums(sums: &LinkSums, frame: &PathFrame, l_m: f64) -> Self {
+        let (cos_r, sin_r) = (frame.tangent.x, frame.tangent.y);
+        let c = frame.curvature_per_m;
+        let denom = (1.0 - c * l_m).max(MIN_FRENET_DENOMINATOR);
+        let (x, z) = (sums.ee_m.x, sums.ee_m.y);
+        let (xg, zg) = (sums.ee_g_m.x, sums.ee_g_m.y);
+        // Σ l_i cos(θ_r − φ_i) and Σ l_i sin(θ_r − φ_i), plain and G-weighted.
+        let a_c = cos_r * x + sin_r * z;
+        let a_s = sin_r * x - cos_r * z;
+        let b_c = cos_r * xg + sin_r * zg;
+        let b_s = sin_r * xg - cos_r * zg;
+        let kappa = c / denom;
+        Self {
+            k_l: Matrix2::new(a_c, b_c, 1.0 - kappa * a_s, sums.g_total - kappa * b_s),
+            k_s: Matrix2::new(a_c, b_c, a_s / denom, b_s / denom),
+            ee_from_u: Matrix2::new(-z, -zg, x, xg),
+            ee_m: sums.ee_m,
+            theta_m_rad: sums.theta_m_rad,
+        }
+    }
+
     /// Yoshikawa manipulability of the end effector position through the two inputs:
     /// √det(J Jᵀ) = |det J| for the square J = ∂(ẋ, ż)/∂u (m²).
     #[must_use]
@@ -282,8 +337,9 @@ pub fn singular_values(m: &Matrix2<f64>) -> (f64, f64) {
     let f = 0.5 * (m[(0, 0)] - m[(1, 1)]);
     let g = 0.5 * (m[(1, 0)] + m[(0, 1)]);
     let h = 0.5 * (m[(1, 0)] - m[(0, 1)]);
-    let q = e.hypot(h);
-    let r = f.hypot(g);
+    // No overflow risk at these magnitudes; sqrt is several times cheaper than hypot.
+    let q = (e * e + h * h).sqrt();
+    let r = (f * f + g * g).sqrt();
     (q + r, (q - r).abs())
 }
 
@@ -296,7 +352,12 @@ pub fn solve_regularized(k: &Matrix2<f64>, b: Vector2<f64>, sigma_threshold: f64
     let det = k.determinant();
     if sigma_min >= sigma_threshold && det != 0.0 {
         let inv = Matrix2::new(k[(1, 1)], -k[(0, 1)], -k[(1, 0)], k[(0, 0)]) / det;
-        return Regularized { u: inv * b, sigma_min, det, singular: false };
+        return Regularized {
+            u: inv * b,
+            sigma_min,
+            det,
+            singular: false,
+        };
     }
     let ratio = sigma_min / sigma_threshold;
     let damping2 = sigma_threshold * sigma_threshold * (1.0 - ratio * ratio).max(0.0);
@@ -304,7 +365,12 @@ pub fn solve_regularized(k: &Matrix2<f64>, b: Vector2<f64>, sigma_threshold: f64
     let u = kkt
         .try_inverse()
         .map_or_else(Vector2::zeros, |inv| k.transpose() * (inv * b));
-    Regularized { u, sigma_min, det, singular: true }
+    Regularized {
+        u,
+        sigma_min,
+        det,
+        singular: true,
+    }
 }
 
 /// Result of [`solve_regularized`].
@@ -355,7 +421,13 @@ impl ArmLaw {
         } else {
             Err(ControlError::invalid(
                 "lambda_per_s",
-                format!("[[{}, {}], [{}, {}]]", lambda_per_s[(0, 0)], lambda_per_s[(0, 1)], lambda_per_s[(1, 0)], lambda_per_s[(1, 1)]),
+                format!(
+                    "[[{}, {}], [{}, {}]]",
+                    lambda_per_s[(0, 0)],
+                    lambda_per_s[(0, 1)],
+                    lambda_per_s[(1, 0)],
+                    lambda_per_s[(1, 1)]
+                ),
                 "Λ must be symmetric positive definite",
             ))
         }
@@ -367,12 +439,19 @@ impl ArmLaw {
     /// λ not finite and positive, v2 not finite.
     pub fn no_orientation(lambda_per_s: f64, v2_m_s: f64) -> Result<Self, ControlError> {
         if !(lambda_per_s.is_finite() && lambda_per_s > 0.0) {
-            return Err(ControlError::invalid("lambda_per_s", lambda_per_s, "must be finite and > 0"));
+            return Err(ControlError::invalid(
+                "lambda_per_s",
+                lambda_per_s,
+                "must be finite and > 0",
+            ));
         }
         if !v2_m_s.is_finite() {
             return Err(ControlError::invalid("v2_m_s", v2_m_s, "must be finite"));
         }
-        Ok(Self::NoOrientation { lambda_per_s, v2_m_s })
+        Ok(Self::NoOrientation {
+            lambda_per_s,
+            v2_m_s,
+        })
     }
 
     /// The matrix the law inverts and the right-hand side it solves for.
@@ -380,18 +459,30 @@ impl ArmLaw {
     pub fn system(&self, jac: &ArmJacobians, e: &ArmErrors) -> (Matrix2<f64>, Vector2<f64>) {
         match *self {
             Self::Orientation { lambda_per_s } => (jac.k_l, -(lambda_per_s * e.xi())),
-            Self::NoOrientation { lambda_per_s, v2_m_s } => {
-                (jac.k_s, Vector2::new(-lambda_per_s * e.l_m, v2_m_s))
-            }
+            Self::NoOrientation {
+                lambda_per_s,
+                v2_m_s,
+            } => (jac.k_s, Vector2::new(-lambda_per_s * e.l_m, v2_m_s)),
         }
     }
 
     /// The inputs the law asks for (before actuator limits).
     #[must_use]
-    pub fn input(&self, jac: &ArmJacobians, e: &ArmErrors, sigma_threshold: f64) -> (ArmInput, Regularized) {
+    pub fn input(
+        &self,
+        jac: &ArmJacobians,
+        e: &ArmErrors,
+        sigma_threshold: f64,
+    ) -> (ArmInput, Regularized) {
         let (k, b) = self.system(jac, e);
         let sol = solve_regularized(&k, b, sigma_threshold);
-        (ArmInput { u1_rad_s: sol.u.x, u2_rad_s: sol.u.y }, sol)
+        (
+            ArmInput {
+                u1_rad_s: sol.u.x,
+                u2_rad_s: sol.u.y,
+            },
+            sol,
+        )
     }
 }
 
@@ -403,9 +494,11 @@ pub fn measure_arm(
     q: &[f64],
     s_guess_m: f64,
 ) -> (ArmErrors, ArmJacobians) {
-    let ee_m = geometry.forward_kinematics_m(q);
-    let proj = path.project(ee_m, s_guess_m);
-    let errors = ArmErrors::from_projection(ArmGeometry::orientation_rad(q), &proj);
-    let jac = geometry.jacobians(q, &proj.frame, proj.l_m);
-    (errors, jac)
+    let sums = geometry.link_sums(q);
+    let proj = path.project(sums.ee_m, s_guess_m);
+    let errors = ArmErrors::from_projection(sums.theta_m_rad, &proj);
+    (
+        errors,
+        ArmJacobians::from_sums(&sums, &proj.frame, proj.l_m),
+    )
 }

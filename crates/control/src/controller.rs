@@ -103,9 +103,21 @@ impl Controller {
         limits: ActuatorLimits,
     ) -> Result<Self, ControlError> {
         if !(sigma_threshold.is_finite() && sigma_threshold > 0.0) {
-            return Err(ControlError::invalid("singular_sigma_threshold", sigma_threshold, "must be finite and > 0"));
+            return Err(ControlError::invalid(
+                "singular_sigma_threshold",
+                sigma_threshold,
+                "must be finite and > 0",
+            ));
         }
-        Ok(Self { platform_path, platform_law, arm, arm_path, arm_law, sigma_threshold, limits })
+        Ok(Self {
+            platform_path,
+            platform_law,
+            arm,
+            arm_path,
+            arm_law,
+            sigma_threshold,
+            limits,
+        })
     }
 
     /// The platform's path P(s).
@@ -142,25 +154,45 @@ impl Controller {
     /// State for the first tick: global projections of the sensed pose.
     #[must_use]
     pub fn initial_state(&self, sensors: &Sensors) -> ControllerState {
-        let platform = self.platform_path.project_global(sensors.platform.position_m());
+        let platform = self
+            .platform_path
+            .project_global(sensors.platform.position_m());
         let ee_m = self.arm.forward_kinematics_m(&sensors.joints_rad);
         let arm = self.arm_path.project_global(ee_m);
-        ControllerState { platform_s_m: platform.s_m, arm_s_m: arm.s_m }
+        ControllerState {
+            platform_s_m: platform.s_m,
+            arm_s_m: arm.s_m,
+        }
     }
 
     /// Evaluates both laws and the limits. Never NaN for finite sensors: singular K is
     /// regularized, a degenerate Frenet frame is clamped and reported through `in_region`.
     #[must_use]
     pub fn evaluate(&self, sensors: &Sensors, state: &ControllerState) -> ControlOutput {
-        let platform = PlatformErrors::measure(self.platform_path.as_ref(), &sensors.platform, state.platform_s_m);
+        let platform = PlatformErrors::measure(
+            self.platform_path.as_ref(),
+            &sensors.platform,
+            state.platform_s_m,
+        );
         let requested_platform = self.platform_law.command(&platform);
-        let (arm, jac) = measure_arm(&self.arm, self.arm_path.as_ref(), &sensors.joints_rad, state.arm_s_m);
+        let (arm, jac) = measure_arm(
+            &self.arm,
+            self.arm_path.as_ref(),
+            &sensors.joints_rad,
+            state.arm_s_m,
+        );
         let (requested_arm, sol) = self.arm_law.input(&jac, &arm, self.sigma_threshold);
         let (platform_cmd, platform_scale) = self.limits.limit_platform(requested_platform);
         let (arm_cmd, arm_scale) = self.limits.limit_arm(requested_arm);
         ControlOutput {
-            command: Command { platform: platform_cmd, arm: arm_cmd },
-            requested: Command { platform: requested_platform, arm: requested_arm },
+            command: Command {
+                platform: platform_cmd,
+                arm: arm_cmd,
+            },
+            requested: Command {
+                platform: requested_platform,
+                arm: requested_arm,
+            },
             lyapunov: self.platform_law.lyapunov(&platform),
             platform,
             arm,
@@ -177,6 +209,9 @@ impl Controller {
     /// The state to warm-start the next tick from.
     #[must_use]
     pub fn next_state(output: &ControlOutput) -> ControllerState {
-        ControllerState { platform_s_m: output.platform.s_m, arm_s_m: output.arm.s_m }
+        ControllerState {
+            platform_s_m: output.platform.s_m,
+            arm_s_m: output.arm.s_m,
+        }
     }
 }

@@ -22,7 +22,11 @@ impl ControlError {
         value: impl std::fmt::Display,
         reason: impl Into<String>,
     ) -> Self {
-        Self::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() }
+        Self::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
     }
 
     /// The parameter name the error is about.

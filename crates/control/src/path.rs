@@ -18,19 +18,33 @@ pub struct PathFrame {
     pub theta_r_rad: f64,
     /// Signed curvature c(s), positive turning left (1/m).
     pub curvature_per_m: f64,
+    /// Unit tangent (cos θ_r, sin θ_r), kept so that users need no trigonometry.
+    pub tangent: Vector2<f64>,
 }
 
 impl PathFrame {
+    /// A frame from its point, tangent angle and curvature.
+    #[must_use]
+    pub fn new(point_m: Vector2<f64>, theta_r_rad: f64, curvature_per_m: f64) -> Self {
+        let (sin, cos) = theta_r_rad.sin_cos();
+        Self {
+            point_m,
+            theta_r_rad,
+            curvature_per_m,
+            tangent: Vector2::new(cos, sin),
+        }
+    }
+
     /// Unit tangent.
     #[must_use]
     pub fn tangent(&self) -> Vector2<f64> {
-        Vector2::new(self.theta_r_rad.cos(), self.theta_r_rad.sin())
+        self.tangent
     }
 
     /// Unit left normal.
     #[must_use]
     pub fn normal(&self) -> Vector2<f64> {
-        Vector2::new(-self.theta_r_rad.sin(), self.theta_r_rad.cos())
+        Vector2::new(-self.tangent.y, self.tangent.x)
     }
 }
 
@@ -89,8 +103,15 @@ fn in_frenet_region(path: &dyn Path, l_m: f64, curvature_per_m: f64) -> bool {
     } else {
         path.max_right_curvature_per_m()
     };
-    l_m.is_finite() && 1.0 - curvature_per_m * l_m > 0.0 && l_m.abs() * side_limit < 1.0
+    l_m.is_finite()
+        && 1.0 - curvature_per_m * l_m >= MIN_FRENET_DENOMINATOR
+        && l_m.abs() * side_limit <= 1.0 - MIN_FRENET_DENOMINATOR
 }
+
+/// Smallest `1 − c·l` treated as inside the region. The laws divide by it; below this the
+/// frame is numerically degenerate (the point sits on a centre of curvature), so the point is
+/// reported as having left.
+pub const MIN_FRENET_DENOMINATOR: f64 = 1e-6;
 
 fn finish(path: &dyn Path, point_m: Vector2<f64>, s_m: f64) -> Projection {
     let frame = path.frame(s_m);
@@ -103,11 +124,27 @@ fn finish(path: &dyn Path, point_m: Vector2<f64>, s_m: f64) -> Projection {
     }
 }
 
+/// As [`finish`] for a warm-started projection: the point must also lie on the near side of the
+/// previous foot point's centre of curvature. Between two samples a point can pass through the
+/// focal set (a circle's centre) and come out on the other side with a foot point that jumped;
+/// this catches that crossing, which the new foot point alone cannot show.
+fn finish_warm(path: &dyn Path, point_m: Vector2<f64>, s_m: f64, s_guess_m: f64) -> Projection {
+    let mut p = finish(path, point_m, s_m);
+    let prev = path.frame(s_guess_m);
+    let l_prev = (point_m - prev.point_m).dot(&prev.normal());
+    p.in_region &= 1.0 - prev.curvature_per_m * l_prev >= MIN_FRENET_DENOMINATOR;
+    p
+}
+
 fn check_finite_point(what: &'static str, p: Vector2<f64>) -> Result<(), ControlError> {
     if p.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(ControlError::invalid(what, format!("{p:?}"), "must be finite"))
+        Err(ControlError::invalid(
+            what,
+            format!("{p:?}"),
+            "must be finite",
+        ))
     }
 }
 
@@ -124,6 +161,7 @@ fn check_positive(what: &'static str, v: f64) -> Result<(), ControlError> {
 pub struct Line {
     origin_m: Vector2<f64>,
     heading_rad: f64,
+    tangent: Vector2<f64>,
 }
 
 impl Line {
@@ -134,9 +172,18 @@ impl Line {
     pub fn new(origin_m: Vector2<f64>, heading_rad: f64) -> Result<Self, ControlError> {
         check_finite_point("origin_m", origin_m)?;
         if !heading_rad.is_finite() {
-            return Err(ControlError::invalid("heading_rad", heading_rad, "must be finite"));
+            return Err(ControlError::invalid(
+                "heading_rad",
+                heading_rad,
+                "must be finite",
+            ));
         }
-        Ok(Self { origin_m, heading_rad })
+        let (sin, cos) = heading_rad.sin_cos();
+        Ok(Self {
+            origin_m,
+            heading_rad,
+            tangent: Vector2::new(cos, sin),
+        })
     }
 }
 
@@ -148,8 +195,12 @@ impl Path for Line {
         false
     }
     fn frame(&self, s_m: f64) -> PathFrame {
-        let t = Vector2::new(self.heading_rad.cos(), self.heading_rad.sin());
-        PathFrame { point_m: self.origin_m + t * s_m, theta_r_rad: self.heading_rad, curvature_per_m: 0.0 }
+        PathFrame {
+            point_m: self.origin_m + self.tangent * s_m,
+            theta_r_rad: self.heading_rad,
+            curvature_per_m: 0.0,
+            tangent: self.tangent,
+        }
     }
     fn max_left_curvature_per_m(&self) -> f64 {
         0.0
@@ -161,8 +212,7 @@ impl Path for Line {
         self.project_global(point_m)
     }
     fn project_global(&self, point_m: Vector2<f64>) -> Projection {
-        let t = Vector2::new(self.heading_rad.cos(), self.heading_rad.sin());
-        finish(self, point_m, (point_m - self.origin_m).dot(&t))
+        finish(self, point_m, (point_m - self.origin_m).dot(&self.tangent))
     }
 }
 
@@ -202,10 +252,13 @@ impl ArcGeometry {
 
     fn frame(&self, s_local_m: f64) -> PathFrame {
         let phi = self.polar(s_local_m);
+        let (sin, cos) = phi.sin_cos();
         PathFrame {
-            point_m: self.center_m + self.radius_m * Vector2::new(phi.cos(), phi.sin()),
+            point_m: self.center_m + self.radius_m * Vector2::new(cos, sin),
             theta_r_rad: phi + self.sign * FRAC_PI_2,
             curvature_per_m: self.sign / self.radius_m,
+            // The tangent is the radial direction turned by ±90°.
+            tangent: Vector2::new(-self.sign * sin, self.sign * cos),
         }
     }
 
@@ -245,9 +298,20 @@ impl Circle {
         check_finite_point("center_m", center_m)?;
         check_positive("radius_m", radius_m)?;
         if !start_polar_rad.is_finite() {
-            return Err(ControlError::invalid("start_angle_rad", start_polar_rad, "must be finite"));
+            return Err(ControlError::invalid(
+                "start_angle_rad",
+                start_polar_rad,
+                "must be finite",
+            ));
         }
-        Ok(Self { arc: ArcGeometry { center_m, radius_m, start_polar_rad, sign: turn.sign() } })
+        Ok(Self {
+            arc: ArcGeometry {
+                center_m,
+                radius_m,
+                start_polar_rad,
+                sign: turn.sign(),
+            },
+        })
     }
 
     /// Radius (m).
@@ -280,21 +344,57 @@ impl Path for Circle {
         (-self.arc.sign / self.arc.radius_m).max(0.0)
     }
     fn project(&self, point_m: Vector2<f64>, s_guess_m: f64) -> Projection {
-        match self.arc.project_near(point_m, s_guess_m) {
-            Some(s_m) => finish(self, point_m, s_m),
-            None => {
-                // At the centre: keep s, report leaving the region.
-                let mut p = finish(self, point_m, s_guess_m);
-                p.in_region = false;
-                p
-            }
+        // Closed form around the previous foot point: one sin/cos, one atan2, one sqrt.
+        let arc = &self.arc;
+        let polar_guess = arc.polar(s_guess_m);
+        let (sin_g, cos_g) = polar_guess.sin_cos();
+        let d = point_m - arc.center_m;
+        let dist = d.norm();
+        if dist <= 1e-12 * arc.radius_m.max(1.0) {
+            // At the centre every point is a foot point: keep s, report leaving the region.
+            return Projection {
+                in_region: false,
+                ..finish(self, point_m, s_guess_m)
+            };
+        }
+        // Polar angle of the point relative to the previous foot point, in (−π, π].
+        let along = cos_g * d.x + sin_g * d.y;
+        let across = cos_g * d.y - sin_g * d.x;
+        let delta = across.atan2(along);
+        let radial = d / dist;
+        let frame = PathFrame {
+            point_m: arc.center_m + radial * arc.radius_m,
+            theta_r_rad: polar_guess + delta + arc.sign * FRAC_PI_2,
+            curvature_per_m: arc.sign / arc.radius_m,
+            tangent: Vector2::new(-arc.sign * radial.y, arc.sign * radial.x),
+        };
+        let l_m = arc.sign * (arc.radius_m - dist);
+        // 1 − c·l measured from the previous foot point is along/r: the point must not have
+        // passed the centre since the last sample (see `finish_warm`).
+        let in_region = in_frenet_region(self, l_m, frame.curvature_per_m)
+            && along >= MIN_FRENET_DENOMINATOR * arc.radius_m;
+        Projection {
+            s_m: s_guess_m + arc.sign * arc.radius_m * delta,
+            l_m,
+            frame,
+            in_region,
         }
     }
     fn project_global(&self, point_m: Vector2<f64>) -> Projection {
         // Unique up to whole turns: pick the representative in [0, length).
-        let p = self.project(point_m, 0.0);
+        let p = match self.arc.project_near(point_m, 0.0) {
+            Some(s_m) => finish(self, point_m, s_m),
+            None => Projection {
+                in_region: false,
+                ..finish(self, point_m, 0.0)
+            },
+        };
         let s_m = p.s_m.rem_euclid(self.length_m());
-        Projection { s_m, frame: self.frame(s_m), ..p }
+        Projection {
+            s_m,
+            frame: self.frame(s_m),
+            ..p
+        }
     }
 }
 
@@ -317,7 +417,10 @@ pub enum SegmentSpec {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Piece {
-    Line { start_m: Vector2<f64>, heading_rad: f64 },
+    Line {
+        start_m: Vector2<f64>,
+        heading_rad: f64,
+    },
     Arc(ArcGeometry),
 }
 
@@ -331,11 +434,16 @@ struct Segment {
 impl Segment {
     fn frame_local(&self, s_local_m: f64) -> PathFrame {
         match self.piece {
-            Piece::Line { start_m, heading_rad } => PathFrame {
-                point_m: start_m + Vector2::new(heading_rad.cos(), heading_rad.sin()) * s_local_m,
-                theta_r_rad: heading_rad,
-                curvature_per_m: 0.0,
-            },
+            Piece::Line {
+                start_m,
+                heading_rad,
+            } => {
+                let f = PathFrame::new(start_m, heading_rad, 0.0);
+                PathFrame {
+                    point_m: start_m + f.tangent * s_local_m,
+                    ..f
+                }
+            }
             Piece::Arc(arc) => arc.frame(s_local_m),
         }
     }
@@ -344,9 +452,10 @@ impl Segment {
     /// segment's middle. `None` at an arc's centre.
     fn project_local(&self, point_m: Vector2<f64>) -> Option<f64> {
         match self.piece {
-            Piece::Line { start_m, heading_rad } => {
-                Some((point_m - start_m).dot(&Vector2::new(heading_rad.cos(), heading_rad.sin())))
-            }
+            Piece::Line {
+                start_m,
+                heading_rad,
+            } => Some((point_m - start_m).dot(&Vector2::new(heading_rad.cos(), heading_rad.sin()))),
             Piece::Arc(arc) => arc.project_near(point_m, 0.5 * self.length_m),
         }
     }
@@ -382,10 +491,18 @@ impl Composite {
     ) -> Result<Self, ControlError> {
         check_finite_point("start_m", start_m)?;
         if !heading_rad.is_finite() {
-            return Err(ControlError::invalid("heading_rad", heading_rad, "must be finite"));
+            return Err(ControlError::invalid(
+                "heading_rad",
+                heading_rad,
+                "must be finite",
+            ));
         }
         if specs.is_empty() {
-            return Err(ControlError::invalid("segments", "[]", "needs at least one segment"));
+            return Err(ControlError::invalid(
+                "segments",
+                "[]",
+                "needs at least one segment",
+            ));
         }
         let mut segments = Vec::with_capacity(specs.len());
         let (mut p, mut heading, mut s) = (start_m, heading_rad, 0.0);
@@ -394,12 +511,25 @@ impl Composite {
             let (piece, length_m) = match *spec {
                 SegmentSpec::Line { length_m } => {
                     check_positive("length_m", length_m)?;
-                    (Piece::Line { start_m: p, heading_rad: heading }, length_m)
+                    (
+                        Piece::Line {
+                            start_m: p,
+                            heading_rad: heading,
+                        },
+                        length_m,
+                    )
                 }
-                SegmentSpec::Arc { radius_m, angle_rad } => {
+                SegmentSpec::Arc {
+                    radius_m,
+                    angle_rad,
+                } => {
                     check_positive("radius_m", radius_m)?;
                     if !angle_rad.is_finite() || angle_rad == 0.0 {
-                        return Err(ControlError::invalid("angle_rad", angle_rad, "must be finite and nonzero"));
+                        return Err(ControlError::invalid(
+                            "angle_rad",
+                            angle_rad,
+                            "must be finite and nonzero",
+                        ));
                     }
                     let sign = angle_rad.signum();
                     let normal = Vector2::new(-heading.sin(), heading.cos());
@@ -410,11 +540,20 @@ impl Composite {
                     } else {
                         max_right = max_right.max(1.0 / radius_m);
                     }
-                    let arc = ArcGeometry { center_m, radius_m, start_polar_rad, sign };
+                    let arc = ArcGeometry {
+                        center_m,
+                        radius_m,
+                        start_polar_rad,
+                        sign,
+                    };
                     (Piece::Arc(arc), radius_m * angle_rad.abs())
                 }
             };
-            let seg = Segment { piece, s_start_m: s, length_m };
+            let seg = Segment {
+                piece,
+                s_start_m: s,
+                length_m,
+            };
             let end = seg.frame_local(length_m);
             p = end.point_m;
             heading = end.theta_r_rad;
@@ -434,7 +573,13 @@ impl Composite {
                 ));
             }
         }
-        Ok(Self { segments, length_m: s, closed, max_left_per_m: max_left, max_right_per_m: max_right })
+        Ok(Self {
+            segments,
+            length_m: s,
+            closed,
+            max_left_per_m: max_left,
+            max_right_per_m: max_right,
+        })
     }
 
     fn segment_index(&self, s_local_m: f64) -> usize {
@@ -458,9 +603,21 @@ impl Composite {
             let before = t < 0.0;
             let after = t > seg.length_m;
             let next = if before {
-                if k > 0 { Some(k - 1) } else if self.closed { Some(n - 1) } else { None }
+                if k > 0 {
+                    Some(k - 1)
+                } else if self.closed {
+                    Some(n - 1)
+                } else {
+                    None
+                }
             } else if after {
-                if k + 1 < n { Some(k + 1) } else if self.closed { Some(0) } else { None }
+                if k + 1 < n {
+                    Some(k + 1)
+                } else if self.closed {
+                    Some(0)
+                } else {
+                    None
+                }
             } else {
                 None
             };
@@ -514,13 +671,21 @@ impl Path for Composite {
         let (_, s_local) = self.lap_split(s_m);
         if !self.closed && s_local < 0.0 {
             let f = self.segments[0].frame_local(0.0);
-            return PathFrame { point_m: f.point_m + f.tangent() * s_local, curvature_per_m: 0.0, ..f };
+            return PathFrame {
+                point_m: f.point_m + f.tangent() * s_local,
+                curvature_per_m: 0.0,
+                ..f
+            };
         }
         if !self.closed && s_local > self.length_m {
             let last = &self.segments[self.segments.len() - 1];
             let f = last.frame_local(last.length_m);
             let beyond = s_local - self.length_m;
-            return PathFrame { point_m: f.point_m + f.tangent() * beyond, curvature_per_m: 0.0, ..f };
+            return PathFrame {
+                point_m: f.point_m + f.tangent() * beyond,
+                curvature_per_m: 0.0,
+                ..f
+            };
         }
         let seg = &self.segments[self.segment_index(s_local)];
         seg.frame_local(s_local - seg.s_start_m)
@@ -532,7 +697,11 @@ impl Path for Composite {
         self.max_right_per_m
     }
     fn project(&self, point_m: Vector2<f64>, s_guess_m: f64) -> Projection {
-        let guess = if s_guess_m.is_finite() { s_guess_m } else { 0.0 };
+        let guess = if s_guess_m.is_finite() {
+            s_guess_m
+        } else {
+            0.0
+        };
         let (lap_start, s_local) = self.lap_split(guess);
         let k = self.segment_index(s_local.clamp(0.0, self.length_m));
         let found_local = self.walk(point_m, k);
@@ -547,7 +716,7 @@ impl Path for Composite {
                 s_m += self.length_m;
             }
         }
-        finish(self, point_m, s_m)
+        finish_warm(self, point_m, s_m, guess)
     }
     fn project_global(&self, point_m: Vector2<f64>) -> Projection {
         let mut best: Option<Projection> = None;
@@ -575,7 +744,8 @@ mod tests {
         let c = paper_circle();
         for i in 0..50 {
             let s = f64::from(i) * 0.1 - 1.0;
-            let expected = Vector2::new(0.25 * (4.0 * s).cos() + 1.0, -0.25 * (4.0 * s).sin() + 0.6);
+            let expected =
+                Vector2::new(0.25 * (4.0 * s).cos() + 1.0, -0.25 * (4.0 * s).sin() + 0.6);
             assert!((c.point_m(s) - expected).norm() < 1e-12);
             assert!((c.curvature_per_m(s) + 4.0).abs() < 1e-12);
             // Tangent is the derivative of the printed formula.
@@ -594,7 +764,11 @@ mod tests {
             let s_true = f64::from(i) * 0.0075;
             let p = c.point_m(s_true) + c.frame(s_true).normal() * 0.05;
             let proj = c.project(p, s);
-            assert!((proj.s_m - s_true).abs() < 1e-9, "i={i}: {} vs {s_true}", proj.s_m);
+            assert!(
+                (proj.s_m - s_true).abs() < 1e-9,
+                "i={i}: {} vs {s_true}",
+                proj.s_m
+            );
             assert!((proj.l_m - 0.05).abs() < 1e-12);
             assert!(proj.in_region);
             s = proj.s_m;
@@ -620,6 +794,17 @@ mod tests {
     }
 
     #[test]
+    fn crossing_the_centre_between_samples_is_reported() {
+        let c = Circle::new(Vector2::zeros(), 2.0, Turn::Left, 0.0).unwrap();
+        let before = c.project(Vector2::new(0.0, 0.01), 0.5 * PI * 2.0);
+        assert!(before.in_region);
+        // One sample later the point is past the centre: the foot point jumped half a turn.
+        let after = c.project(Vector2::new(0.0, -0.01), before.s_m);
+        assert!(!after.in_region);
+        assert!(c.project_global(Vector2::new(0.0, -0.01)).in_region);
+    }
+
+    #[test]
     fn line_projection() {
         let line = Line::new(Vector2::zeros(), PI / 4.0).unwrap();
         let p = line.project(Vector2::new(0.0, 2.0), 123.0);
@@ -632,9 +817,15 @@ mod tests {
         // Two 2 m straights joined by two left half-turns of radius 1 m.
         let specs = [
             SegmentSpec::Line { length_m: 2.0 },
-            SegmentSpec::Arc { radius_m: 1.0, angle_rad: PI },
+            SegmentSpec::Arc {
+                radius_m: 1.0,
+                angle_rad: PI,
+            },
             SegmentSpec::Line { length_m: 2.0 },
-            SegmentSpec::Arc { radius_m: 1.0, angle_rad: PI },
+            SegmentSpec::Arc {
+                radius_m: 1.0,
+                angle_rad: PI,
+            },
         ];
         Composite::new(Vector2::zeros(), 0.0, &specs, true).unwrap()
     }
@@ -651,7 +842,10 @@ mod tests {
             let s = f64::from(i) * path.length_m() / 200.0;
             let a = path.frame(s);
             let b = path.frame(s + 1e-7);
-            assert!((b.point_m - a.point_m).norm() < 1.01e-7, "position jump at s = {s}");
+            assert!(
+                (b.point_m - a.point_m).norm() < 1.01e-7,
+                "position jump at s = {s}"
+            );
             assert!(crate::angle::wrap_to_pi(b.theta_r_rad - a.theta_r_rad).abs() < 1e-6);
         }
     }
@@ -665,7 +859,11 @@ mod tests {
             let s_true = 0.5 + f64::from(i) * 0.01;
             let p = path.point_m(s_true) + path.frame(s_true).normal() * 0.3;
             let proj = path.project(p, s);
-            assert!((proj.s_m - s_true).abs() < 1e-9, "i={i}: {} vs {s_true}", proj.s_m);
+            assert!(
+                (proj.s_m - s_true).abs() < 1e-9,
+                "i={i}: {} vs {s_true}",
+                proj.s_m
+            );
             assert!((proj.l_m - 0.3).abs() < 1e-9);
             assert!(proj.in_region);
             s = proj.s_m;
@@ -677,7 +875,10 @@ mod tests {
 
     #[test]
     fn open_composite_extends_along_end_tangents() {
-        let specs = [SegmentSpec::Arc { radius_m: 1.0, angle_rad: FRAC_PI_2 }];
+        let specs = [SegmentSpec::Arc {
+            radius_m: 1.0,
+            angle_rad: FRAC_PI_2,
+        }];
         let path = Composite::new(Vector2::zeros(), 0.0, &specs, false).unwrap();
         // Behind the start, along −x.
         let p = path.project(Vector2::new(-2.0, 0.1), 0.0);
@@ -692,9 +893,15 @@ mod tests {
         let open = [SegmentSpec::Line { length_m: 1.0 }];
         assert!(Composite::new(Vector2::zeros(), 0.0, &open, true).is_err());
         assert!(Composite::new(Vector2::zeros(), 0.0, &[], false).is_err());
-        let bad = [SegmentSpec::Arc { radius_m: -1.0, angle_rad: 1.0 }];
+        let bad = [SegmentSpec::Arc {
+            radius_m: -1.0,
+            angle_rad: 1.0,
+        }];
         assert!(Composite::new(Vector2::zeros(), 0.0, &bad, false).is_err());
-        let circle = [SegmentSpec::Arc { radius_m: 0.5, angle_rad: -TAU }];
+        let circle = [SegmentSpec::Arc {
+            radius_m: 0.5,
+            angle_rad: -TAU,
+        }];
         assert!(Composite::new(Vector2::zeros(), 0.0, &circle, true).is_ok());
     }
 }

@@ -76,9 +76,7 @@ impl PlatformErrors {
     }
 }
 
-/// Smallest `1 − c·l` used in a feed-forward; below it the Frenet frame is degenerate and the
-/// run is reported as having left the region.
-pub const MIN_FRENET_DENOMINATOR: f64 = 1e-6;
+pub use crate::path::MIN_FRENET_DENOMINATOR;
 
 /// Samson & Ait-Abderrahim path following law (11): v constant,
 /// w = −k2·l·v·sin θ̃/θ̃ − k3·θ̃, ω = w + v cos θ̃ · c/(1 − c l).
@@ -106,21 +104,38 @@ impl SamsonLaw {
                 return Err(ControlError::invalid(name, k, "must be finite and > 0"));
             }
         }
-        Ok(Self { v_m_s, k2_per_m2, k3_per_s })
+        Ok(Self {
+            v_m_s,
+            k2_per_m2,
+            k3_per_s,
+        })
     }
 
     /// The auxiliary input w of (10)–(11) (rad/s).
     #[must_use]
     pub fn auxiliary_w(&self, e: &PlatformErrors) -> f64 {
-        -self.k2_per_m2 * e.l_m * self.v_m_s * sinc(e.theta_err_rad) - self.k3_per_s * e.theta_err_rad
+        self.w_with_sinc(e, sinc(e.theta_err_rad))
+    }
+
+    fn w_with_sinc(&self, e: &PlatformErrors, sinc_theta: f64) -> f64 {
+        -self.k2_per_m2 * e.l_m * self.v_m_s * sinc_theta - self.k3_per_s * e.theta_err_rad
     }
 
     /// The platform velocities (v, ω) commanded for errors `e`.
     #[must_use]
     pub fn command(&self, e: &PlatformErrors) -> PlatformVelocity {
+        let (sin, cos) = e.theta_err_rad.sin_cos();
+        let sinc_theta = if e.theta_err_rad.abs() < 1e-4 {
+            sinc(e.theta_err_rad)
+        } else {
+            sin / e.theta_err_rad
+        };
         let denom = (1.0 - e.curvature_per_m * e.l_m).max(MIN_FRENET_DENOMINATOR);
-        let feed_forward = self.v_m_s * e.theta_err_rad.cos() * e.curvature_per_m / denom;
-        PlatformVelocity { v_m_s: self.v_m_s, omega_rad_s: self.auxiliary_w(e) + feed_forward }
+        let feed_forward = self.v_m_s * cos * e.curvature_per_m / denom;
+        PlatformVelocity {
+            v_m_s: self.v_m_s,
+            omega_rad_s: self.w_with_sinc(e, sinc_theta) + feed_forward,
+        }
     }
 
     /// Lyapunov function (12): V = k2 l²/2 + θ̃²/2.
@@ -149,7 +164,11 @@ mod tests {
     #[test]
     fn paper_start_errors() {
         let line = Line::new(Vector2::zeros(), PI / 4.0).unwrap();
-        let pose = PlatformPose { x_m: 0.0, y_m: 2.0, theta_rad: 3.0 * PI / 4.0 };
+        let pose = PlatformPose {
+            x_m: 0.0,
+            y_m: 2.0,
+            theta_rad: 3.0 * PI / 4.0,
+        };
         let e = PlatformErrors::measure(&line, &pose, 0.0);
         assert!((e.l_m - 2.0_f64.sqrt()).abs() < 1e-12);
         assert!((e.theta_err_rad - PI / 2.0).abs() < 1e-12);
@@ -161,7 +180,11 @@ mod tests {
         let circle = Circle::new(Vector2::zeros(), 2.0, Turn::Left, 0.0).unwrap();
         let law = SamsonLaw::new(1.0, 0.1, 1.0).unwrap();
         for (x, y, th) in [(2.3, 0.1, 1.0), (1.5, -0.4, 2.5), (-1.0, 1.9, -2.0)] {
-            let pose = PlatformPose { x_m: x, y_m: y, theta_rad: th };
+            let pose = PlatformPose {
+                x_m: x,
+                y_m: y,
+                theta_rad: th,
+            };
             let e = PlatformErrors::measure(&circle, &pose, 0.0);
             let cmd = law.command(&e);
             let [l_dot, th_dot] = frenet_rates(&e, cmd);
@@ -175,12 +198,23 @@ mod tests {
     #[test]
     fn frenet_rates_match_finite_differences_of_the_projection() {
         let circle = Circle::new(Vector2::new(0.5, -0.3), 1.5, Turn::Right, 0.4).unwrap();
-        let pose = PlatformPose { x_m: 1.7, y_m: 0.2, theta_rad: 0.3 };
-        let vel = PlatformVelocity { v_m_s: 0.8, omega_rad_s: -0.4 };
+        let pose = PlatformPose {
+            x_m: 1.7,
+            y_m: 0.2,
+            theta_rad: 0.3,
+        };
+        let vel = PlatformVelocity {
+            v_m_s: 0.8,
+            omega_rad_s: -0.4,
+        };
         let e0 = PlatformErrors::measure(&circle, &pose, 0.0);
         let h = 1e-6;
         let r = unicycle_rates(&pose, vel);
-        let moved = PlatformPose { x_m: pose.x_m + h * r[0], y_m: pose.y_m + h * r[1], theta_rad: pose.theta_rad + h * r[2] };
+        let moved = PlatformPose {
+            x_m: pose.x_m + h * r[0],
+            y_m: pose.y_m + h * r[1],
+            theta_rad: pose.theta_rad + h * r[2],
+        };
         let e1 = PlatformErrors::measure(&circle, &moved, e0.s_m);
         let [l_dot, th_dot] = frenet_rates(&e0, vel);
         assert!(((e1.l_m - e0.l_m) / h - l_dot).abs() < 1e-5);

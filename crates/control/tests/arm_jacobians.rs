@@ -9,6 +9,8 @@
 //! The paper's printed 3-pendulum entries are checked against the general form, and forward
 //! kinematics against values worked out by hand.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
 use dnmm_control::arm::{ArmGeometry, ArmInput, measure_arm, singular_values, solve_regularized};
 use dnmm_control::path::{Circle, Path, Turn};
 use nalgebra::{Matrix2, Vector2};
@@ -26,7 +28,11 @@ fn random_case(rng: &mut ChaCha8Rng, n: usize) -> (ArmGeometry, Vec<f64>, Circle
     let dist = radius * rng.random_range(0.5..1.5);
     let ang = rng.random_range(-PI..PI);
     let center = ee + dist * Vector2::new(ang.cos(), ang.sin());
-    let turn = if rng.random_bool(0.5) { Turn::Left } else { Turn::Right };
+    let turn = if rng.random_bool(0.5) {
+        Turn::Left
+    } else {
+        Turn::Right
+    };
     let circle = Circle::new(center, radius, turn, rng.random_range(-PI..PI)).unwrap();
     (arm, q, circle)
 }
@@ -60,15 +66,38 @@ fn k_matrices_equal_finite_difference_jacobians_composed_with_g2() {
             let minus: Vec<f64> = q.iter().zip(&dq).map(|(a, d)| a - h * d).collect();
             let ep = errors(&arm, &circle, &plus, s0);
             let em = errors(&arm, &circle, &minus, s0);
-            let fd: Vec<f64> = (0..3).map(|r| (ep[r] - em[r]) / (2.0 * h) * scale).collect();
+            let fd: Vec<f64> = (0..3)
+                .map(|r| (ep[r] - em[r]) / (2.0 * h) * scale)
+                .collect();
             let ctx = format!("trial {trial}, n = {n}, column {col}, q = {q:?}");
-            assert!(close(jac.k_l[(0, col)], fd[0], 1e-6), "K_l row l: {} vs {} ({ctx})", jac.k_l[(0, col)], fd[0]);
-            assert!(close(jac.k_l[(1, col)], fd[1], 1e-6), "K_l row θ: {} vs {} ({ctx})", jac.k_l[(1, col)], fd[1]);
+            assert!(
+                close(jac.k_l[(0, col)], fd[0], 1e-6),
+                "K_l row l: {} vs {} ({ctx})",
+                jac.k_l[(0, col)],
+                fd[0]
+            );
+            assert!(
+                close(jac.k_l[(1, col)], fd[1], 1e-6),
+                "K_l row θ: {} vs {} ({ctx})",
+                jac.k_l[(1, col)],
+                fd[1]
+            );
             assert!(close(jac.k_s[(0, col)], fd[0], 1e-6), "K_s row l: ({ctx})");
-            assert!(close(jac.k_s[(1, col)], fd[2], 1e-6), "K_s row s: {} vs {} ({ctx})", jac.k_s[(1, col)], fd[2]);
+            assert!(
+                close(jac.k_s[(1, col)], fd[2], 1e-6),
+                "K_s row s: {} vs {} ({ctx})",
+                jac.k_s[(1, col)],
+                fd[2]
+            );
             // End effector Jacobian against differences of forward kinematics.
-            let dp = (arm.forward_kinematics_m(&plus) - arm.forward_kinematics_m(&minus)) / (2.0 * h) * scale;
-            assert!(close(jac.ee_from_u[(0, col)], dp.x, 1e-6) && close(jac.ee_from_u[(1, col)], dp.y, 1e-6), "{ctx}");
+            let dp = (arm.forward_kinematics_m(&plus) - arm.forward_kinematics_m(&minus))
+                / (2.0 * h)
+                * scale;
+            assert!(
+                close(jac.ee_from_u[(0, col)], dp.x, 1e-6)
+                    && close(jac.ee_from_u[(1, col)], dp.y, 1e-6),
+                "{ctx}"
+            );
         }
     }
 }
@@ -112,7 +141,11 @@ fn printed_three_pendulum_entries_agree_with_the_general_form() {
         let k21 = 1.0 - kappa * (sn(0) + sn(1) + sn(2));
         let k22 = a2 * s1 * (1.0 - kappa * (sn(1) + sn(2))) + a3 * s2 * c1 * (1.0 - kappa * sn(2));
         let printed = Matrix2::new(k11, k12, k21, k22);
-        assert!((printed - jac.k_l).abs().max() < 1e-12, "{printed} vs {}", jac.k_l);
+        assert!(
+            (printed - jac.k_l).abs().max() < 1e-12,
+            "{printed} vs {}",
+            jac.k_l
+        );
         // Printed K_s: first row as K_l; its second row carries an extra factor c(s), i.e. it is
         // the row of θ̇_rm = c·ṡ, not of ṡ. The general form (20) is ṡ; check the relation.
         let ks21 = kappa * (sn(0) + sn(1) + sn(2));
@@ -147,7 +180,14 @@ fn joint_rates_follow_equation_four() {
     let arm = ArmGeometry::new(vec![0.5; 4], vec![1.5, 0.7, 2.0]).unwrap();
     let q = [0.3, -1.1, 0.8, 2.0];
     let mut rates = [0.0; 4];
-    arm.joint_rates(&q, ArmInput { u1_rad_s: 0.4, u2_rad_s: -1.3 }, &mut rates);
+    arm.joint_rates(
+        &q,
+        ArmInput {
+            u1_rad_s: 0.4,
+            u2_rad_s: -1.3,
+        },
+        &mut rates,
+    );
     let u2 = -1.3;
     let expected = [
         0.4,

@@ -7,15 +7,32 @@ use std::io::Write;
 pub const CSV_BASE_COLUMNS_BEFORE_JOINTS: [&str; 8] =
     ["engine", "t", "x", "y", "theta", "l", "theta_err", "s"];
 /// Columns after `q1..qn`.
-pub const CSV_BASE_COLUMNS_AFTER_JOINTS: [&str; 10] =
-    ["ee_x", "ee_z", "l_m", "theta_m_err", "s_m", "u1", "u2", "v", "omega", "det_k"];
+pub const CSV_BASE_COLUMNS_AFTER_JOINTS: [&str; 10] = [
+    "ee_x",
+    "ee_z",
+    "l_m",
+    "theta_m_err",
+    "s_m",
+    "u1",
+    "u2",
+    "v",
+    "omega",
+    "det_k",
+];
 
 /// The header for `n_joints` joints and the given extra diagnostic columns.
 #[must_use]
 pub fn csv_header(n_joints: usize, extra: &[String]) -> Vec<String> {
-    let mut cols: Vec<String> = CSV_BASE_COLUMNS_BEFORE_JOINTS.iter().map(|s| (*s).to_owned()).collect();
+    let mut cols: Vec<String> = CSV_BASE_COLUMNS_BEFORE_JOINTS
+        .iter()
+        .map(|s| (*s).to_owned())
+        .collect();
     cols.extend((1..=n_joints).map(|i| format!("q{i}")));
-    cols.extend(CSV_BASE_COLUMNS_AFTER_JOINTS.iter().map(|s| (*s).to_owned()));
+    cols.extend(
+        CSV_BASE_COLUMNS_AFTER_JOINTS
+            .iter()
+            .map(|s| (*s).to_owned()),
+    );
     cols.extend(extra.iter().cloned());
     cols
 }
@@ -34,11 +51,20 @@ pub struct CsvSink<W: Write> {
 impl<W: Write> CsvSink<W> {
     /// A sink writing to `out`; `destination` names it in error messages.
     pub fn new(out: W, destination: impl Into<String>) -> Self {
-        Self { out, destination: destination.into(), extra: Vec::new(), columns_of: Vec::new(), line: String::new() }
+        Self {
+            out,
+            destination: destination.into(),
+            extra: Vec::new(),
+            columns_of: Vec::new(),
+            line: String::new(),
+        }
     }
 
     fn io(&self, what: &str, source: std::io::Error) -> SinkError {
-        SinkError { what: format!("{what} {}", self.destination), source }
+        SinkError {
+            what: format!("{what} {}", self.destination),
+            source,
+        }
     }
 }
 
@@ -62,7 +88,12 @@ impl<W: Write> TickSink for CsvSink<W> {
         }
         self.columns_of = engines
             .iter()
-            .map(|e| self.extra.iter().map(|c| e.diagnostic_names.iter().position(|d| d == c)).collect())
+            .map(|e| {
+                self.extra
+                    .iter()
+                    .map(|c| e.diagnostic_names.iter().position(|d| d == c))
+                    .collect()
+            })
             .collect();
         let header = csv_header(n, &self.extra).join(",");
         writeln!(self.out, "{header}").map_err(|e| self.io("writing the header of", e))
@@ -74,7 +105,15 @@ impl<W: Write> TickSink for CsvSink<W> {
         let line = &mut self.line;
         line.clear();
         line.push_str(tick.engine);
-        for v in [tick.t_s, s.platform.x_m, s.platform.y_m, s.platform.theta_rad, o.platform.l_m, o.platform.theta_err_rad, o.platform.s_m] {
+        for v in [
+            tick.t_s,
+            s.platform.x_m,
+            s.platform.y_m,
+            s.platform.theta_rad,
+            o.platform.l_m,
+            o.platform.theta_err_rad,
+            o.platform.s_m,
+        ] {
             push_num(line, v);
         }
         for q in &s.joints_rad {

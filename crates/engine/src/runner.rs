@@ -18,7 +18,11 @@ impl RunOptions {
     pub fn periods(&self) -> u64 {
         // Validated upstream: both positive and finite; round so 60 / 0.001 is 60000, not 59999.
         let n = (self.duration_s / self.control_period_s).round();
-        if n.is_finite() && n >= 1.0 { n as u64 } else { 1 }
+        if n.is_finite() && n >= 1.0 {
+            n as u64
+        } else {
+            1
+        }
     }
 }
 
@@ -65,7 +69,11 @@ pub enum StopReason {
 impl std::fmt::Display for StopReason {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::LeftFrenetRegion { subsystem, t_s, l_m } => write!(
+            Self::LeftFrenetRegion {
+                subsystem,
+                t_s,
+                l_m,
+            } => write!(
                 f,
                 "the {subsystem} left the region where its Frenet projection is unique at t = {t_s:.4} s (l = {l_m:.4} m)"
             ),
@@ -146,7 +154,12 @@ impl EngineReport {
         let c = &o.command;
         self.peak_u_rad_s[0] = self.peak_u_rad_s[0].max(c.arm.u1_rad_s.abs());
         self.peak_u_rad_s[1] = self.peak_u_rad_s[1].max(c.arm.u2_rad_s.abs());
-        let requested = o.requested.arm.u1_rad_s.abs().max(o.requested.arm.u2_rad_s.abs());
+        let requested = o
+            .requested
+            .arm
+            .u1_rad_s
+            .abs()
+            .max(o.requested.arm.u2_rad_s.abs());
         self.peak_requested_u_rad_s = self.peak_requested_u_rad_s.max(requested);
         self.peak_platform[0] = self.peak_platform[0].max(c.platform.v_m_s.abs());
         self.peak_platform[1] = self.peak_platform[1].max(c.platform.omega_rad_s.abs());
@@ -229,12 +242,20 @@ pub fn run(
     let expected = controller.arm().n_joints();
     for e in engines.iter() {
         if e.n_joints() != expected {
-            return Err(RunError::JointCount { name: e.name().to_owned(), got: e.n_joints(), expected });
+            return Err(RunError::JointCount {
+                name: e.name().to_owned(),
+                got: e.n_joints(),
+                expected,
+            });
         }
     }
     let infos: Vec<EngineInfo> = engines
         .iter()
-        .map(|e| EngineInfo { name: e.name().to_owned(), n_joints: e.n_joints(), diagnostic_names: e.diagnostic_names() })
+        .map(|e| EngineInfo {
+            name: e.name().to_owned(),
+            n_joints: e.n_joints(),
+            diagnostic_names: e.diagnostic_names(),
+        })
         .collect();
     let mut lanes: Vec<Lane<'_>> = engines
         .iter_mut()
@@ -243,14 +264,23 @@ pub fn run(
             e.sense(&mut sensors);
             let state = controller.initial_state(&sensors);
             let report = EngineReport::new(e.name());
-            Lane { engine: &mut **e, sensors, state, diagnostics: Vec::new(), report, active: true }
+            Lane {
+                engine: &mut **e,
+                sensors,
+                state,
+                diagnostics: Vec::new(),
+                report,
+                active: true,
+            }
         })
         .collect();
     let result = drive(&mut lanes, &infos, controller, options, sink);
     let finished = sink.finish();
     result?;
     finished?;
-    Ok(RunReport { engines: lanes.into_iter().map(|l| l.report).collect() })
+    Ok(RunReport {
+        engines: lanes.into_iter().map(|l| l.report).collect(),
+    })
 }
 
 fn drive(
@@ -309,12 +339,27 @@ fn drive(
 
 fn stop_reason(t_s: f64, out: &ControlOutput) -> Option<StopReason> {
     if !out.platform.in_region {
-        return Some(StopReason::LeftFrenetRegion { subsystem: Subsystem::Platform, t_s, l_m: out.platform.l_m });
+        return Some(StopReason::LeftFrenetRegion {
+            subsystem: Subsystem::Platform,
+            t_s,
+            l_m: out.platform.l_m,
+        });
     }
     if !out.arm.in_region {
-        return Some(StopReason::LeftFrenetRegion { subsystem: Subsystem::Arm, t_s, l_m: out.arm.l_m });
+        return Some(StopReason::LeftFrenetRegion {
+            subsystem: Subsystem::Arm,
+            t_s,
+            l_m: out.arm.l_m,
+        });
     }
     let c = &out.command;
-    let finite = [c.arm.u1_rad_s, c.arm.u2_rad_s, c.platform.v_m_s, c.platform.omega_rad_s].iter().all(|v| v.is_finite());
+    let finite = [
+        c.arm.u1_rad_s,
+        c.arm.u2_rad_s,
+        c.platform.v_m_s,
+        c.platform.omega_rad_s,
+    ]
+    .iter()
+    .all(|v| v.is_finite());
     (!finite).then_some(StopReason::NonFiniteCommand { t_s })
 }

@@ -117,16 +117,19 @@ impl Workspace {
             }
             f(tmp, k5);
             for i in 0..n {
-                tmp[i] = y[i] + hs * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+                tmp[i] = y[i]
+                    + hs * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
             }
             f(tmp, k6);
             for i in 0..n {
-                y_new[i] = y[i] + hs * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+                y_new[i] =
+                    y[i] + hs * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
             }
             f(y_new, k7);
             let mut err2 = 0.0;
             for i in 0..n {
-                let e = hs * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let e = hs
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let scale = atol + rtol * y[i].abs().max(y_new[i].abs());
                 err2 += (e / scale) * (e / scale);
             }
@@ -140,7 +143,11 @@ impl Workspace {
                 continue;
             }
             // Standard controller h·0.9·err^(−1/5), through exp/ln since powf is disallowed.
-            let factor = if err == 0.0 { 5.0 } else { (0.9 * (-err.ln() / 5.0).exp()).clamp(0.2, 5.0) };
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * (-err.ln() / 5.0).exp()).clamp(0.2, 5.0)
+            };
             if err <= 1.0 {
                 t += hs;
                 y.copy_from_slice(y_new);
@@ -158,6 +165,8 @@ impl Workspace {
                 }
             }
         }
-        Err(format!("more than {MAX_STEPS_PER_SPAN} steps in one control period"))
+        Err(format!(
+            "more than {MAX_STEPS_PER_SPAN} steps in one control period"
+        ))
     }
 }

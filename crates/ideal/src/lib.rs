@@ -83,16 +83,27 @@ impl IdealEngine {
         mode: IdealMode,
     ) -> Result<Self, IdealError> {
         if joints_rad.len() != arm.n_joints() {
-            return Err(IdealError::JointCount { got: joints_rad.len(), expected: arm.n_joints() });
+            return Err(IdealError::JointCount {
+                got: joints_rad.len(),
+                expected: arm.n_joints(),
+            });
         }
         match mode {
             IdealMode::Sampled { substeps: 0 } => {
-                return Err(IdealError::Mode { field: "substeps", value: "0".into(), reason: "must be ≥ 1" });
+                return Err(IdealError::Mode {
+                    field: "substeps",
+                    value: "0".into(),
+                    reason: "must be ≥ 1",
+                });
             }
             IdealMode::Continuous { rtol, atol } => {
                 for (field, v) in [("rtol", rtol), ("atol", atol)] {
                     if !(v.is_finite() && v > 0.0) {
-                        return Err(IdealError::Mode { field, value: v.to_string(), reason: "must be finite and > 0" });
+                        return Err(IdealError::Mode {
+                            field,
+                            value: v.to_string(),
+                            reason: "must be finite and > 0",
+                        });
                     }
                 }
             }
@@ -109,7 +120,10 @@ impl IdealEngine {
             command: Command::default(),
             work: integrate::Workspace::new(dim),
             next_step_s: 0.0,
-            sensors: Sensors { platform: pose, joints_rad: joints_rad.to_vec() },
+            sensors: Sensors {
+                platform: pose,
+                joints_rad: joints_rad.to_vec(),
+            },
         })
     }
 
@@ -135,14 +149,21 @@ impl IdealEngine {
         if self.state.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
-            Err(EngineError::Diverged { t_s: self.t_s, what: format!("non-finite state {:?}", self.state) })
+            Err(EngineError::Diverged {
+                t_s: self.t_s,
+                what: format!("non-finite state {:?}", self.state),
+            })
         }
     }
 }
 
 /// Writes the sensors seen at `state` into `out`.
 fn sensors_of(state: &[f64], out: &mut Sensors) {
-    out.platform = PlatformPose { x_m: state[0], y_m: state[1], theta_rad: state[2] };
+    out.platform = PlatformPose {
+        x_m: state[0],
+        y_m: state[1],
+        theta_rad: state[2],
+    };
     out.joints_rad.clear();
     out.joints_rad.extend_from_slice(&state[3..]);
 }
@@ -185,7 +206,8 @@ impl Engine for IdealEngine {
         let h = dt_s / f64::from(substeps);
         let (arm, cmd) = (&self.arm, self.command);
         for _ in 0..substeps {
-            self.work.rk4(&mut self.state, h, |y, dy| kinematics(arm, y, &cmd, dy));
+            self.work
+                .rk4(&mut self.state, h, |y, dy| kinematics(arm, y, &cmd, dy));
         }
         self.t_s += dt_s;
         self.check_finite()
@@ -208,8 +230,15 @@ impl Engine for IdealEngine {
             kinematics(arm, y, &cmd, dy);
         };
         let t0 = self.t_s;
-        let h0 = if self.next_step_s > 0.0 { self.next_step_s } else { dt_s.min(1e-3) };
-        match self.work.dopri45(&mut self.state, dt_s, h0, rtol, atol, &mut rhs) {
+        let h0 = if self.next_step_s > 0.0 {
+            self.next_step_s
+        } else {
+            dt_s.min(1e-3)
+        };
+        match self
+            .work
+            .dopri45(&mut self.state, dt_s, h0, rtol, atol, &mut rhs)
+        {
             Ok(h_next) => {
                 self.next_step_s = h_next;
                 self.t_s = t0 + dt_s;

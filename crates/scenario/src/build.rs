@@ -26,35 +26,68 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn invalid(&self, field: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid { file: self.file.to_owned(), field: field.into(), value: value.to_string(), reason: reason.into() }
+    fn invalid(
+        &self,
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> ScenarioError {
+        ScenarioError::Invalid {
+            file: self.file.to_owned(),
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
     }
 
     /// Prefixes a control-crate error's relative field with where it sits in the file.
-    fn from_control(&self, prefix: &str, e: ControlError) -> ScenarioError {
+    fn control_error(&self, prefix: &str, e: ControlError) -> ScenarioError {
         match e {
-            ControlError::InvalidParameter { field, value, reason } => {
-                let field = if prefix.is_empty() { field } else { format!("{prefix}.{field}") };
-                ScenarioError::Invalid { file: self.file.to_owned(), field, value, reason }
+            ControlError::InvalidParameter {
+                field,
+                value,
+                reason,
+            } => {
+                let field = if prefix.is_empty() {
+                    field
+                } else {
+                    format!("{prefix}.{field}")
+                };
+                ScenarioError::Invalid {
+                    file: self.file.to_owned(),
+                    field,
+                    value,
+                    reason,
+                }
             }
             other => self.invalid(prefix, "?", other.to_string()),
         }
     }
 
     fn positive(&self, field: &str, v: f64) -> Result<(), ScenarioError> {
-        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(self.invalid(field, v, "must be finite and > 0")) }
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.invalid(field, v, "must be finite and > 0"))
+        }
     }
 
     fn path(&self, prefix: &str, spec: &PathSpec) -> Result<Box<dyn Path>, ScenarioError> {
         let v2 = |a: [f64; 2]| Vector2::new(a[0], a[1]);
         let path: Box<dyn Path> = match spec {
-            PathSpec::Line(l) => Box::new(Line::new(v2(l.origin_m), l.heading_rad).map_err(|e| self.from_control(prefix, e))?),
+            PathSpec::Line(l) => Box::new(
+                Line::new(v2(l.origin_m), l.heading_rad)
+                    .map_err(|e| self.control_error(prefix, e))?,
+            ),
             PathSpec::Circle(c) => {
                 let turn = match c.direction {
                     Direction::CounterClockwise => Turn::Left,
                     Direction::Clockwise => Turn::Right,
                 };
-                Box::new(Circle::new(v2(c.center_m), c.radius_m, turn, c.start_angle_rad).map_err(|e| self.from_control(prefix, e))?)
+                Box::new(
+                    Circle::new(v2(c.center_m), c.radius_m, turn, c.start_angle_rad)
+                        .map_err(|e| self.control_error(prefix, e))?,
+                )
             }
             PathSpec::Composite(c) => {
                 let mut specs = Vec::with_capacity(c.segments.len());
@@ -63,18 +96,30 @@ impl Ctx<'_> {
                     specs.push(match seg {
                         SegmentToml::Line(l) => {
                             self.positive(&format!("{field}.length_m"), l.length_m)?;
-                            SegmentSpec::Line { length_m: l.length_m }
+                            SegmentSpec::Line {
+                                length_m: l.length_m,
+                            }
                         }
                         SegmentToml::Arc(a) => {
                             self.positive(&format!("{field}.radius_m"), a.radius_m)?;
                             if a.angle_rad == 0.0 {
-                                return Err(self.invalid(format!("{field}.angle_rad"), a.angle_rad, "must be nonzero"));
+                                return Err(self.invalid(
+                                    format!("{field}.angle_rad"),
+                                    a.angle_rad,
+                                    "must be nonzero",
+                                ));
                             }
-                            SegmentSpec::Arc { radius_m: a.radius_m, angle_rad: a.angle_rad }
+                            SegmentSpec::Arc {
+                                radius_m: a.radius_m,
+                                angle_rad: a.angle_rad,
+                            }
                         }
                     });
                 }
-                Box::new(Composite::new(v2(c.start_m), c.heading_rad, &specs, c.closed).map_err(|e| self.from_control(prefix, e))?)
+                Box::new(
+                    Composite::new(v2(c.start_m), c.heading_rad, &specs, c.closed)
+                        .map_err(|e| self.control_error(prefix, e))?,
+                )
             }
         };
         Ok(path)
@@ -94,11 +139,19 @@ impl Scenario {
         cx.positive("simulation.duration_s", sim.duration_s)?;
         cx.positive("simulation.control_period_s", sim.control_period_s)?;
         if sim.control_period_s > sim.duration_s {
-            return Err(cx.invalid("simulation.control_period_s", sim.control_period_s, format!("exceeds the duration {} s", sim.duration_s)));
+            return Err(cx.invalid(
+                "simulation.control_period_s",
+                sim.control_period_s,
+                format!("exceeds the duration {} s", sim.duration_s),
+            ));
         }
         let periods = sim.duration_s / sim.control_period_s;
         if periods > 1e9 {
-            return Err(cx.invalid("simulation.control_period_s", sim.control_period_s, format!("gives {periods:.3e} ticks; at most 1e9 are allowed")));
+            return Err(cx.invalid(
+                "simulation.control_period_s",
+                sim.control_period_s,
+                format!("gives {periods:.3e} ticks; at most 1e9 are allowed"),
+            ));
         }
         if (periods - periods.round()).abs() > 1e-6 * periods {
             warnings.push(format!(
@@ -108,18 +161,28 @@ impl Scenario {
             ));
         }
         if self.ideal.substeps == 0 || self.ideal.substeps > 100_000 {
-            return Err(cx.invalid("ideal.substeps", self.ideal.substeps, "must be between 1 and 100000"));
+            return Err(cx.invalid(
+                "ideal.substeps",
+                self.ideal.substeps,
+                "must be between 1 and 100000",
+            ));
         }
         cx.positive("ideal.rtol", self.ideal.rtol)?;
         cx.positive("ideal.atol", self.ideal.atol)?;
         let l = &self.limits;
-        let limits = ActuatorLimits::new(l.u1_rad_s, l.u2_rad_s, l.v_m_s, l.omega_rad_s).map_err(|e| cx.from_control("limits", e))?;
+        let limits = ActuatorLimits::new(l.u1_rad_s, l.u2_rad_s, l.v_m_s, l.omega_rad_s)
+            .map_err(|e| cx.control_error("limits", e))?;
 
         let p = &self.platform;
         let platform_path = cx.path("platform.path", &p.path)?;
         let c = &p.controller;
-        let platform_law = SamsonLaw::new(c.v_m_s, c.k2_per_m2, c.k3_per_s).map_err(|e| cx.from_control("platform.controller", e))?;
-        let initial_pose = PlatformPose { x_m: p.initial.x_m, y_m: p.initial.y_m, theta_rad: p.initial.theta_rad };
+        let platform_law = SamsonLaw::new(c.v_m_s, c.k2_per_m2, c.k3_per_s)
+            .map_err(|e| cx.control_error("platform.controller", e))?;
+        let initial_pose = PlatformPose {
+            x_m: p.initial.x_m,
+            y_m: p.initial.y_m,
+            theta_rad: p.initial.theta_rad,
+        };
         let proj = platform_path.project_global(initial_pose.position_m());
         if !proj.in_region {
             return Err(cx.invalid(
@@ -130,7 +193,8 @@ impl Scenario {
         }
 
         let a = &self.arm;
-        let arm = ArmGeometry::new(a.link_lengths_m.clone(), a.gear_ratios.clone()).map_err(|e| cx.from_control("arm", e))?;
+        let arm = ArmGeometry::new(a.link_lengths_m.clone(), a.gear_ratios.clone())
+            .map_err(|e| cx.control_error("arm", e))?;
         if a.initial_joints_rad.len() != arm.n_joints() {
             return Err(cx.invalid(
                 "arm.initial_joints_rad",
@@ -162,10 +226,23 @@ impl Scenario {
             }
             ArmLawKind::NoOrientation => ArmLaw::no_orientation(ac.lambda_l_per_s, ac.v2_m_s),
         }
-        .map_err(|e| cx.from_control("arm.controller", e))?;
-        let controller = Controller::new(platform_path, platform_law, arm, arm_path, law, ac.singular_sigma_threshold, limits, )
-            .map_err(|e| cx.from_control("arm.controller", e))?;
-        Ok(Built { controller, initial_pose, initial_joints_rad: a.initial_joints_rad.clone(), warnings })
+        .map_err(|e| cx.control_error("arm.controller", e))?;
+        let controller = Controller::new(
+            platform_path,
+            platform_law,
+            arm,
+            arm_path,
+            law,
+            ac.singular_sigma_threshold,
+            limits,
+        )
+        .map_err(|e| cx.control_error("arm.controller", e))?;
+        Ok(Built {
+            controller,
+            initial_pose,
+            initial_joints_rad: a.initial_joints_rad.clone(),
+            warnings,
+        })
     }
 }
 

@@ -16,13 +16,25 @@ pub use types::*;
 
 /// Scenarios compiled into the binary, by name: the first is the default.
 pub const BUILTIN: &[(&str, &str)] = &[
-    ("paper-orientation", include_str!("../../../assets/scenarios/paper-orientation.toml")),
-    ("paper-no-orientation", include_str!("../../../assets/scenarios/paper-no-orientation.toml")),
-    ("paper-orientation-singular", include_str!("../../../assets/scenarios/paper-orientation-singular.toml")),
+    (
+        "paper-orientation",
+        include_str!("../../../assets/scenarios/paper-orientation.toml"),
+    ),
+    (
+        "paper-no-orientation",
+        include_str!("../../../assets/scenarios/paper-no-orientation.toml"),
+    ),
+    (
+        "paper-orientation-singular",
+        include_str!("../../../assets/scenarios/paper-orientation-singular.toml"),
+    ),
 ];
 
 /// The built-in scenario `name`, if there is one, as (display name, text).
 #[must_use]
 pub fn builtin(name: &str) -> Option<(String, &'static str)> {
-    BUILTIN.iter().find(|(n, _)| *n == name).map(|(n, text)| (format!("<built-in {n}>"), *text))
+    BUILTIN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| (format!("<built-in {n}>"), *text))
 }

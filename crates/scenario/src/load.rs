@@ -33,7 +33,11 @@ impl Override {
     /// # Errors
     /// No `=`, an empty key or segment, or a malformed index.
     pub fn parse(arg: &str, file: &str) -> Result<Self, ScenarioError> {
-        let err = |reason: String| ScenarioError::Override { file: file.to_owned(), arg: arg.to_owned(), reason };
+        let err = |reason: String| ScenarioError::Override {
+            file: file.to_owned(),
+            arg: arg.to_owned(),
+            reason,
+        };
         let Some((key, raw)) = arg.split_once('=') else {
             return Err(err("expected `dotted.key=value`".to_owned()));
         };
@@ -54,14 +58,18 @@ impl Override {
                 }
             }
             while !rest.is_empty() {
-                let close = rest.find(']').ok_or_else(|| err(format!("unclosed `[` in key `{key}`")))?;
+                let close = rest
+                    .find(']')
+                    .ok_or_else(|| err(format!("unclosed `[` in key `{key}`")))?;
                 let index = rest[1..close]
                     .parse::<usize>()
                     .map_err(|_| err(format!("`{}` is not an array index", &rest[1..close])))?;
                 path.push(Segment::Index(index));
                 rest = &rest[close + 1..];
                 if !rest.is_empty() && !rest.starts_with('[') {
-                    return Err(err(format!("unexpected `{rest}` after an index in key `{key}`")));
+                    return Err(err(format!(
+                        "unexpected `{rest}` after an index in key `{key}`"
+                    )));
                 }
             }
         }
@@ -70,10 +78,16 @@ impl Override {
             return Err(err("empty value".to_owned()));
         }
         let value = match toml::from_str::<Table>(&format!("v = {raw}")) {
-            Ok(mut t) => t.remove("v").unwrap_or_else(|| Value::String(raw.to_owned())),
+            Ok(mut t) => t
+                .remove("v")
+                .unwrap_or_else(|| Value::String(raw.to_owned())),
             Err(_) => Value::String(raw.to_owned()),
         };
-        Ok(Self { arg: arg.to_owned(), path, value })
+        Ok(Self {
+            arg: arg.to_owned(),
+            path,
+            value,
+        })
     }
 
     /// The path in the form serde reports fields: `a.b[2].c`.
@@ -91,29 +105,38 @@ impl Override {
             let here = dotted(&self.path[..=depth]);
             node = match (node, seg) {
                 (TableOrValue::Table(t), Segment::Key(k)) => {
-                    let v = t.entry(k.clone()).or_insert_with(|| Value::Table(Table::new()));
+                    let v = t
+                        .entry(k.clone())
+                        .or_insert_with(|| Value::Table(Table::new()));
                     TableOrValue::Value(v)
                 }
                 (TableOrValue::Value(Value::Table(t)), Segment::Key(k)) => {
-                    let v = t.entry(k.clone()).or_insert_with(|| Value::Table(Table::new()));
+                    let v = t
+                        .entry(k.clone())
+                        .or_insert_with(|| Value::Table(Table::new()));
                     TableOrValue::Value(v)
                 }
                 (TableOrValue::Value(Value::Array(a)), Segment::Index(i)) => {
                     let len = a.len();
-                    TableOrValue::Value(a.get_mut(*i).ok_or_else(|| format!("`{here}`: index {i} out of range (the array has {len} elements)"))?)
+                    TableOrValue::Value(a.get_mut(*i).ok_or_else(|| {
+                        format!("`{here}`: index {i} out of range (the array has {len} elements)")
+                    })?)
                 }
                 (_, Segment::Index(_)) => return Err(format!("`{here}`: not an array")),
                 (_, Segment::Key(_)) => return Err(format!("`{here}`: not a table")),
             };
         }
         match (node, last) {
-            (TableOrValue::Table(t), Segment::Key(k)) | (TableOrValue::Value(Value::Table(t)), Segment::Key(k)) => {
+            (TableOrValue::Table(t), Segment::Key(k))
+            | (TableOrValue::Value(Value::Table(t)), Segment::Key(k)) => {
                 t.insert(k.clone(), self.value.clone());
                 Ok(())
             }
             (TableOrValue::Value(Value::Array(a)), Segment::Index(i)) => {
                 let len = a.len();
-                let slot = a.get_mut(*i).ok_or_else(|| format!("index {i} out of range (the array has {len} elements)"))?;
+                let slot = a.get_mut(*i).ok_or_else(|| {
+                    format!("index {i} out of range (the array has {len} elements)")
+                })?;
                 *slot = self.value.clone();
                 Ok(())
             }
@@ -151,7 +174,10 @@ fn dotted(path: &[Segment]) -> String {
 /// non-finite number. Domain checks come after, in [`Scenario::build`].
 pub fn load_file(path: &std::path::Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        file: file.clone(),
+        source,
+    })?;
     load_str(&file, &text, overrides)
 }
 
@@ -162,26 +188,53 @@ pub fn load_file(path: &std::path::Path, overrides: &[String]) -> Result<Scenari
 pub fn load_str(file: &str, text: &str, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     let mut table: Table = text
         .parse()
-        .map_err(|e: toml::de::Error| ScenarioError::Syntax { file: file.to_owned(), message: e.to_string().trim_end().to_owned() })?;
-    let parsed: Vec<Override> = overrides.iter().map(|o| Override::parse(o, file)).collect::<Result<_, _>>()?;
+        .map_err(|e: toml::de::Error| ScenarioError::Syntax {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+    let parsed: Vec<Override> = overrides
+        .iter()
+        .map(|o| Override::parse(o, file))
+        .collect::<Result<_, _>>()?;
     for o in &parsed {
         o.apply(&mut table)
-            .map_err(|reason| ScenarioError::Override { file: file.to_owned(), arg: o.arg.clone(), reason })?;
+            .map_err(|reason| ScenarioError::Override {
+                file: file.to_owned(),
+                arg: o.arg.clone(),
+                reason,
+            })?;
     }
     let blame = |field: &str| parsed.iter().rev().find(|o| related(&o.dotted(), field));
     if let Some((field, v)) = first_non_finite(&Value::Table(table.clone()), "") {
         let reason = "must be a finite number".to_owned();
         return Err(match blame(&field) {
-            Some(o) => ScenarioError::Override { file: file.to_owned(), arg: o.arg.clone(), reason: format!("`{field}` = {v}: {reason}") },
-            None => ScenarioError::Invalid { file: file.to_owned(), field, value: v.to_string(), reason },
+            Some(o) => ScenarioError::Override {
+                file: file.to_owned(),
+                arg: o.arg.clone(),
+                reason: format!("`{field}` = {v}: {reason}"),
+            },
+            None => ScenarioError::Invalid {
+                file: file.to_owned(),
+                field,
+                value: v.to_string(),
+                reason,
+            },
         });
     }
     serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| {
         let field = e.path().to_string();
         let message = e.into_inner().to_string().trim_end().to_owned();
         match blame(&field) {
-            Some(o) => ScenarioError::Override { file: file.to_owned(), arg: o.arg.clone(), reason: format!("field `{field}`: {message}") },
-            None => ScenarioError::Field { file: file.to_owned(), field, message },
+            Some(o) => ScenarioError::Override {
+                file: file.to_owned(),
+                arg: o.arg.clone(),
+                reason: format!("field `{field}`: {message}"),
+            },
+            None => ScenarioError::Field {
+                file: file.to_owned(),
+                field,
+                message,
+            },
         }
     })
 }
@@ -189,7 +242,8 @@ pub fn load_str(file: &str, text: &str, overrides: &[String]) -> Result<Scenario
 /// Whether two dotted paths lie on one branch (one is a prefix of the other).
 fn related(a: &str, b: &str) -> bool {
     let on = |long: &str, short: &str| {
-        long.starts_with(short) && matches!(long.as_bytes().get(short.len()), None | Some(b'.' | b'['))
+        long.starts_with(short)
+            && matches!(long.as_bytes().get(short.len()), None | Some(b'.' | b'['))
     };
     on(a, b) || on(b, a)
 }
@@ -198,10 +252,17 @@ fn first_non_finite(v: &Value, path: &str) -> Option<(String, f64)> {
     match v {
         Value::Float(f) if !f.is_finite() => Some((path.to_owned(), *f)),
         Value::Table(t) => t.iter().find_map(|(k, v)| {
-            let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            let p = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
             first_non_finite(v, &p)
         }),
-        Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| first_non_finite(v, &format!("{path}[{i}]"))),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| first_non_finite(v, &format!("{path}[{i}]"))),
         _ => None,
     }
 }

@@ -77,7 +77,12 @@ fn default_atol() -> f64 {
 
 impl Default for Ideal {
     fn default() -> Self {
-        Self { mode: IdealModeKind::default(), substeps: default_substeps(), rtol: default_rtol(), atol: default_atol() }
+        Self {
+            mode: IdealModeKind::default(),
+            substeps: default_substeps(),
+            rtol: default_rtol(),
+            atol: default_atol(),
+        }
     }
 }
 

@@ -1,0 +1,381 @@
+//! The command line as a user meets it: the paper scenarios run and write the CSV contract, and
+//! every kind of bad input gets one clear message naming the file, the field and the value,
+//! exit code 2 and no panic. A run that leaves a Frenet region stops cleanly with exit code 1
+//! and keeps the CSV written so far.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
+
+fn asset(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios")
+        .join(name)
+}
+
+fn dnmm(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const HEADER_3: &str =
+    "engine,t,x,y,theta,l,theta_err,s,q1,q2,q3,ee_x,ee_z,l_m,theta_m_err,s_m,u1,u2,v,omega,det_k";
+
+fn check_csv(path: &Path, rows: usize) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(HEADER_3));
+    let data: Vec<Vec<f64>> = lines
+        .map(|line| {
+            let cells: Vec<&str> = line.split(',').collect();
+            assert_eq!(cells.len(), 21, "{line}");
+            assert_eq!(cells[0], "ideal");
+            cells[1..]
+                .iter()
+                .map(|c| c.parse::<f64>().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(data.len(), rows);
+    assert!(data.iter().flatten().all(|v| v.is_finite()));
+    data
+}
+
+#[test]
+fn paper_scenarios_write_the_csv_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    // The default: the built-in paper-orientation scenario, from any directory.
+    let csv = dir.path().join("default.csv");
+    let out = Command::new(BIN)
+        .current_dir(dir.path())
+        .args(["run", "--headless", "--csv", "default.csv"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let data = check_csv(&csv, 60_001);
+    let first = &data[0];
+    assert_eq!(
+        &first[..4],
+        &[0.0, 0.0, 2.0, 3.0 * std::f64::consts::PI / 4.0]
+    );
+    assert!((data[1][0] - 0.001).abs() < 1e-12);
+    let last = data.last().unwrap();
+    assert!((last[0] - 60.0).abs() < 1e-9);
+    assert!(
+        last[4].abs() < 5e-3 && last[12].abs() < 1e-6,
+        "l = {}, l_m = {}",
+        last[4],
+        last[12]
+    );
+
+    let csv = dir.path().join("no-orientation.csv");
+    let file = asset("paper-no-orientation.toml");
+    let out = dnmm(&[
+        "run",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--engine",
+        "ideal",
+        "--headless",
+        "--duration",
+        "5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("singular passage"), "{stdout}");
+    check_csv(&csv, 5_001);
+}
+
+#[test]
+fn overrides_reach_every_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("o.csv");
+    let out = dnmm(&[
+        "run",
+        "--duration",
+        "0.5",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--set",
+        "simulation.control_period_s=0.01",
+        "--set",
+        "ideal.mode=continuous",
+        "--set",
+        "arm.link_lengths_m[2]=0.25",
+        "--set",
+        "limits.u2_rad_s=1.5",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let data = check_csv(&csv, 51);
+    assert!(
+        data.iter().all(|r| r[16].abs() <= 1.5 + 1e-12),
+        "u2 limited"
+    );
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn paper_text() -> String {
+    std::fs::read_to_string(asset("paper-orientation.toml")).unwrap()
+}
+
+/// Runs with a bad input and checks exit code 2, no panic, and that the message has every
+/// expected fragment.
+fn rejects(args: &[&str], fragments: &[&str]) {
+    let out = dnmm(args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "args {args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for f in fragments {
+        assert!(err.contains(f), "args {args:?}: message lacks `{f}`: {err}");
+    }
+}
+
+#[test]
+fn bad_scenario_files_are_rejected_with_file_field_and_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let paper = paper_text();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "syntax.toml",
+            "name = = \"x\"\n".to_owned(),
+            vec!["syntax.toml", "not valid TOML"],
+        ),
+        (
+            "unknown.toml",
+            paper.replace("[arm]\n", "[arm]\nwheel_count = 3\n"),
+            vec!["unknown.toml", "arm", "unknown field `wheel_count`"],
+        ),
+        (
+            "type.toml",
+            paper.replace(
+                "link_lengths_m = [0.65, 0.65, 0.2]",
+                "link_lengths_m = \"long\"",
+            ),
+            vec!["type.toml", "arm.link_lengths_m", "long"],
+        ),
+        (
+            "missing.toml",
+            paper.replace("k3_per_s = 1.0", ""),
+            vec!["missing.toml", "platform.controller", "k3_per_s"],
+        ),
+        (
+            "nan.toml",
+            paper.replace("radius_m = 0.25", "radius_m = nan"),
+            vec!["nan.toml", "arm.path.radius_m", "NaN", "finite"],
+        ),
+        (
+            "inf.toml",
+            paper.replace("v_m_s = 1.0 ", "v_m_s = inf "),
+            vec!["inf.toml", "platform.controller.v_m_s", "inf"],
+        ),
+        (
+            "length.toml",
+            paper.replace("[0.65, 0.65, 0.2]", "[0.65, -0.65, 0.2]"),
+            vec!["length.toml", "arm.link_lengths_m[1]", "-0.65"],
+        ),
+        (
+            "radius.toml",
+            paper.replace("radius_m = 0.25", "radius_m = -0.25"),
+            vec!["radius.toml", "arm.path.radius_m", "-0.25"],
+        ),
+        (
+            "ratio.toml",
+            paper.replace("gear_ratios = [1.0, 2.0]", "gear_ratios = [0.0, 2.0]"),
+            vec!["ratio.toml", "arm.gear_ratios[0]", "0"],
+        ),
+        (
+            "one-link.toml",
+            paper
+                .replace("[0.65, 0.65, 0.2]", "[0.65]")
+                .replace("gear_ratios = [1.0, 2.0]", "gear_ratios = []")
+                .replace(
+                    "initial_joints_rad = [0.0, 0.6732, -1.0471975511965976]",
+                    "initial_joints_rad = [0.5]",
+                ),
+            vec!["one-link.toml", "arm.link_lengths_m", "n ≥ 2"],
+        ),
+        (
+            "joints.toml",
+            paper.replace(
+                "initial_joints_rad = [0.0, 0.6732, -1.0471975511965976]",
+                "initial_joints_rad = [0.0, 0.6732]",
+            ),
+            vec!["joints.toml", "arm.initial_joints_rad", "3 angles"],
+        ),
+        (
+            "lambda.toml",
+            paper.replace("[[1.0, 0.0], [0.0, 1.0]]", "[[1.0, 2.0], [0.0, 1.0]]"),
+            vec![
+                "lambda.toml",
+                "arm.controller.lambda_per_s",
+                "symmetric positive definite",
+            ],
+        ),
+        (
+            "period.toml",
+            paper.replace("control_period_s = 0.001", "control_period_s = 0.0"),
+            vec!["period.toml", "simulation.control_period_s", "0"],
+        ),
+        // The end effector starts at (1.344, 0.332) m: a circle centred there has it at its centre.
+        (
+            "frenet.toml",
+            paper.replace(
+                "center_m = [1.0, 0.6]",
+                "center_m = [1.3443646903724802, 0.3322012594255627]",
+            ),
+            vec![
+                "frenet.toml",
+                "arm.initial_joints_rad",
+                "outside the region",
+            ],
+        ),
+        (
+            "open.toml",
+            paper.replace("kind = \"line\"", "kind = \"spiral\""),
+            vec!["open.toml", "platform.path", "spiral"],
+        ),
+    ];
+    for (name, text, fragments) in cases {
+        let path = write(d, name, &text);
+        rejects(
+            &["run", "--headless", "--scenario", path.to_str().unwrap()],
+            &fragments,
+        );
+        rejects(&["check", "--scenario", path.to_str().unwrap()], &fragments);
+    }
+    rejects(
+        &["run", "--scenario", d.join("nope.toml").to_str().unwrap()],
+        &["nope.toml", "cannot read"],
+    );
+}
+
+#[test]
+fn bad_flags_and_overrides_are_rejected() {
+    rejects(
+        &["run", "--set", "arm.no_such_field=1"],
+        &["--set arm.no_such_field=1", "unknown field `no_such_field`"],
+    );
+    rejects(
+        &["run", "--set", "arm.path.radius_m=-1"],
+        &[
+            "paper-orientation",
+            "arm.path.radius_m",
+            "-1",
+            "--set arm.path.radius_m=-1",
+        ],
+    );
+    rejects(
+        &["run", "--set", "arm.link_lengths_m[7]=1"],
+        &["--set arm.link_lengths_m[7]=1", "out of range"],
+    );
+    rejects(
+        &["run", "--set", "arm.gear_ratios=nan"],
+        &["--set arm.gear_ratios=nan", "finite"],
+    );
+    rejects(
+        &["run", "--set", "ideal.mode=fast"],
+        &["--set ideal.mode=fast", "fast"],
+    );
+    rejects(
+        &["run", "--set", "novalue"],
+        &["--set novalue", "dotted.key=value"],
+    );
+    rejects(&["run", "--duration", "-1"], &["--duration", "-1"]);
+    rejects(&["run", "--duration", "abc"], &["abc"]);
+    rejects(&["run", "--engine", "warp"], &["warp"]);
+    rejects(
+        &[
+            "run",
+            "--csv",
+            "/nonexistent-dir/x.csv",
+            "--duration",
+            "0.1",
+        ],
+        &["--csv", "/nonexistent-dir/x.csv"],
+    );
+    rejects(&["scenarios", "--print", "nope"], &["nope"]);
+}
+
+#[test]
+fn leaving_the_frenet_region_stops_cleanly_and_keeps_the_csv() {
+    // The platform starts 0.5 m from the centre of a 2 m circle, heading through the centre,
+    // with gains too weak and a turn rate too limited to avoid it: it crosses the centre and
+    // leaves the region. (Unlimited, the curvature feed-forward spins it around the centre.)
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("stop.csv");
+    let out = dnmm(&[
+        "run",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--set",
+        "platform.path={kind = \"circle\", center_m = [0.0, 0.0], radius_m = 2.0, direction = \"counter-clockwise\"}",
+        "--set",
+        "platform.initial={x_m = 0.0, y_m = 0.5, theta_rad = -1.5707963267948966}",
+        "--set",
+        "platform.controller.k2_per_m2=0.0001",
+        "--set",
+        "platform.controller.k3_per_s=0.0001",
+        "--set",
+        "limits.omega_rad_s=0.5",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("left the region"), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows = text.lines().count() - 1;
+    assert!(rows > 100 && rows < 60_001, "{rows} rows");
+    let last_t: f64 = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(last_t > 0.4 && last_t < 5.0, "stopped at {last_t}");
+}
+
+#[test]
+fn check_and_scenarios_commands() {
+    let out = dnmm(&[
+        "check",
+        "--scenario",
+        asset("paper-orientation-singular.toml").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = dnmm(&["scenarios"]);
+    let listing = String::from_utf8_lossy(&out.stdout);
+    assert!(listing.contains("paper-orientation") && listing.contains("paper-no-orientation"));
+    let out = dnmm(&["scenarios", "--print", "paper-no-orientation"]);
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout),
+        std::fs::read_to_string(asset("paper-no-orientation.toml")).unwrap()
+    );
+    // A built-in scenario by name.
+    let out = dnmm(&[
+        "run",
+        "--scenario",
+        "paper-no-orientation",
+        "--duration",
+        "0.1",
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
