@@ -379,3 +379,31 @@ fn check_and_scenarios_commands() {
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+#[test]
+fn a_closed_composite_route_is_followed_lap_after_lap() {
+    // 80 m stadium of lines and arcs, one lap in 80 s; s must run on continuously past the
+    // closure instead of jumping back to 0.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("route.csv");
+    let file = asset("stadium-route.toml");
+    let out = dnmm(&[
+        "run",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--duration",
+        "100",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let data = check_csv(&csv, 100_001);
+    let last = data.last().unwrap();
+    assert!(last[4].abs() < 1e-3, "l = {}", last[4]);
+    assert!(last[6] > 99.0, "s = {}", last[6]);
+    assert!(
+        data.windows(2).all(|w| (w[1][6] - w[0][6]).abs() < 0.01),
+        "s jumps"
+    );
+}

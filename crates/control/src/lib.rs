@@ -17,7 +17,7 @@ pub mod limits;
 pub mod path;
 pub mod platform;
 
-pub use arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, LinkSums};
+pub use arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, ArmMount, LinkSums};
 pub use controller::{Command, ControlOutput, Controller, ControllerState, Sensors};
 pub use error::ControlError;
 pub use limits::ActuatorLimits;

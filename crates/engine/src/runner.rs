@@ -1,7 +1,7 @@
 //! The closed-loop runner: the same controller drives every engine, in lockstep, tick by tick.
 
 use crate::{Engine, EngineError, EngineInfo, SinkError, Tick, TickSink};
-use dnmm_control::{ControlOutput, Controller, ControllerState, Sensors};
+use dnmm_control::{ControlOutput, Controller, ControllerState, PlatformPose, Sensors};
 
 /// Timing of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,6 +111,8 @@ pub struct EngineReport {
     pub end_s: f64,
     /// Output at the last logged tick.
     pub last: Option<ControlOutput>,
+    /// Platform pose sensed at the last logged tick.
+    pub last_pose: PlatformPose,
     /// Peak |u1|, |u2| applied (rad/s).
     pub peak_u_rad_s: [f64; 2],
     /// Peak |u|∞ requested by the arm law before limits (rad/s).
@@ -138,6 +140,7 @@ impl EngineReport {
             ticks: 0,
             end_s: 0.0,
             last: None,
+            last_pose: PlatformPose::default(),
             peak_u_rad_s: [0.0; 2],
             peak_requested_u_rad_s: 0.0,
             peak_platform: [0.0; 2],
@@ -150,7 +153,7 @@ impl EngineReport {
         }
     }
 
-    fn observe(&mut self, t_s: f64, o: &ControlOutput) {
+    fn observe(&mut self, t_s: f64, pose: PlatformPose, o: &ControlOutput) {
         let c = &o.command;
         self.peak_u_rad_s[0] = self.peak_u_rad_s[0].max(c.arm.u1_rad_s.abs());
         self.peak_u_rad_s[1] = self.peak_u_rad_s[1].max(c.arm.u2_rad_s.abs());
@@ -189,6 +192,7 @@ impl EngineReport {
         self.ticks += 1;
         self.end_s = t_s;
         self.last = Some(*o);
+        self.last_pose = pose;
     }
 }
 
@@ -313,7 +317,7 @@ fn drive(
                 output: &out,
                 diagnostics: &lane.diagnostics,
             })?;
-            lane.report.observe(t_s, &out);
+            lane.report.observe(t_s, lane.sensors.platform, &out);
             if let Some(stop) = stop_reason(t_s, &out) {
                 lane.report.stop = Some(stop);
                 lane.active = false;

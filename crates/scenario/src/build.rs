@@ -3,8 +3,8 @@
 use crate::error::ScenarioError;
 use crate::types::{ArmLawKind, Direction, PathSpec, Scenario, SegmentToml};
 use dnmm_control::{
-    ActuatorLimits, ArmGeometry, ArmLaw, Circle, Composite, ControlError, Controller, Line, Path,
-    PlatformPose, SamsonLaw, SegmentSpec, Turn,
+    ActuatorLimits, ArmGeometry, ArmLaw, ArmMount, Circle, Composite, ControlError, Controller,
+    Line, Path, PlatformPose, SamsonLaw, SegmentSpec, Turn,
 };
 use nalgebra::{Matrix2, Vector2};
 
@@ -17,6 +17,8 @@ pub struct Built {
     pub initial_pose: PlatformPose,
     /// Initial joint angles (rad).
     pub initial_joints_rad: Vec<f64>,
+    /// Where the arm base sits on the platform.
+    pub mount: ArmMount,
     /// Things that are allowed but probably not meant (printed by the CLI).
     pub warnings: Vec<String>,
 }
@@ -202,6 +204,17 @@ impl Scenario {
                 format!("needs {} angles, one per link", arm.n_joints()),
             ));
         }
+        if a.mount_m[1] < 0.0 {
+            return Err(cx.invalid(
+                "arm.mount_m[1]",
+                a.mount_m[1],
+                "the arm base cannot be below the ground",
+            ));
+        }
+        let mount = ArmMount {
+            forward_m: a.mount_m[0],
+            height_m: a.mount_m[1],
+        };
         let arm_path = cx.path("arm.path", &a.path)?;
         let ee_m = arm.forward_kinematics_m(&a.initial_joints_rad);
         let proj = arm_path.project_global(ee_m);
@@ -241,6 +254,7 @@ impl Scenario {
             controller,
             initial_pose,
             initial_joints_rad: a.initial_joints_rad.clone(),
+            mount,
             warnings,
         })
     }

@@ -236,6 +236,9 @@ pub struct Arm {
     pub gear_ratios: Vec<f64>,
     /// θ_1..θ_n at t = 0 (rad).
     pub initial_joints_rad: Vec<f64>,
+    /// Arm base on the platform: [ahead of the axle midpoint, above the ground] (m).
+    #[serde(default = "default_mount")]
+    pub mount_m: [f64; 2],
     /// Π(s) in the arm base frame (x forward, z up).
     pub path: PathSpec,
     /// The arm law and its gains.
@@ -273,6 +276,9 @@ pub struct ArmController {
     pub singular_sigma_threshold: f64,
 }
 
+fn default_mount() -> [f64; 2] {
+    [0.0, 0.3]
+}
 fn default_lambda() -> [[f64; 2]; 2] {
     [[1.0, 0.0], [0.0, 1.0]]
 }

@@ -270,7 +270,14 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     if !args.quiet {
         print!(
             "{}",
-            crate::report::summary(&name, &scenario, &report, wall_s, args.csv.as_deref())
+            crate::report::summary(
+                &name,
+                &scenario,
+                &built,
+                &report,
+                wall_s,
+                args.csv.as_deref()
+            )
         );
     }
     let stopped: Vec<String> = report

@@ -1,12 +1,13 @@
 //! The human-readable summary printed after a run.
 
 use dnmm_engine::RunReport;
-use dnmm_scenario::Scenario;
+use dnmm_scenario::{Built, Scenario};
 use std::fmt::Write as _;
 
 pub fn summary(
     name: &str,
     scenario: &Scenario,
+    built: &Built,
     report: &RunReport,
     wall_s: f64,
     csv: Option<&std::path::Path>,
@@ -29,6 +30,12 @@ pub fn summary(
                 s,
                 "  arm:      l_m = {:+.3e} m, θ̃_m = {:+.3e} rad, s_m = {:.4} m",
                 o.arm.l_m, o.arm.theta_err_rad, o.arm.s_m
+            );
+            let ee = built.mount.world_from_base_m(&e.last_pose, o.ee_m);
+            let _ = writeln!(
+                s,
+                "  end effector in the world: ({:.4}, {:.4}, {:.4}) m",
+                ee.x, ee.y, ee.z
             );
         }
         let _ = writeln!(
