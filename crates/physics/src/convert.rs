@@ -1,0 +1,23 @@
+//! The one place where the f32 glam types of Rapier meet the f64 nalgebra types of the
+//! controllers.
+
+use nalgebra::{Vector2, Vector3};
+use rapier3d::prelude::Vector;
+
+/// nalgebra f64 → Rapier.
+#[must_use]
+pub fn to_rapier(v: Vector3<f64>) -> Vector {
+    Vector::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+/// Rapier → nalgebra f64.
+#[must_use]
+pub fn from_rapier(v: Vector) -> Vector3<f64> {
+    Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
+}
+
+/// Planar (x, y) of a Rapier vector, f64.
+#[must_use]
+pub fn planar(v: Vector) -> Vector2<f64> {
+    Vector2::new(f64::from(v.x), f64::from(v.y))
+}
