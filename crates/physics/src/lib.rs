@@ -9,4 +9,5 @@
 
 pub mod convert;
 pub mod parts;
+pub mod platform;
 pub mod rig;

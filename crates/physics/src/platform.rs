@@ -1,0 +1,241 @@
+//! The differential-drive platform: a chassis on two driven wheels and two passive caster
+//! balls, on a ground plane. Frames: world Z up; the chassis origin is the axle midpoint M, its
+//! x axis the heading, y to the left.
+//!
+//! Wheels and casters are spheres: a sphere on a revolute joint is a wheel with a point
+//! contact, which Rapier resolves exactly (a cylinder's rim would be an edge contact). The
+//! casters sit on spherical joints (ball transfer units) and roll in any direction.
+
+use crate::parts::{ContactReading, contact_reading};
+use nalgebra::Vector3;
+use rapier3d::prelude::*;
+
+/// Dimensions, masses and motor strength of the platform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlatformSpec {
+    /// Chassis box (length, width, height) (m).
+    pub chassis_size_m: [f64; 3],
+    /// Chassis mass (kg).
+    pub chassis_kg: f64,
+    /// Drive wheel radius r (m).
+    pub wheel_radius_m: f64,
+    /// Distance between the drive wheels' contact points b (m).
+    pub wheel_separation_m: f64,
+    /// Drive wheel mass (kg).
+    pub wheel_kg: f64,
+    /// Friction coefficient of the drive wheels on the ground.
+    pub wheel_friction: f64,
+    /// Caster ball radius (m).
+    pub caster_radius_m: f64,
+    /// Caster distance ahead of and behind the axle (m).
+    pub caster_offset_m: f64,
+    /// Caster ball mass (kg).
+    pub caster_kg: f64,
+    /// Friction coefficient of the casters on the ground.
+    pub caster_friction: f64,
+    /// Velocity gain of the wheel motors (N·m per rad/s).
+    pub motor_gain_n_m_s: f64,
+    /// Torque limit of the wheel motors (N·m).
+    pub motor_max_torque_n_m: f64,
+}
+
+impl Default for PlatformSpec {
+    fn default() -> Self {
+        Self {
+            chassis_size_m: [0.6, 0.4, 0.12],
+            chassis_kg: 20.0,
+            wheel_radius_m: 0.1,
+            wheel_separation_m: 0.5,
+            wheel_kg: 1.0,
+            wheel_friction: 1.0,
+            caster_radius_m: 0.04,
+            caster_offset_m: 0.25,
+            caster_kg: 0.3,
+            caster_friction: 0.5,
+            motor_gain_n_m_s: 20.0,
+            motor_max_torque_n_m: 30.0,
+        }
+    }
+}
+
+/// Handles of the platform's parts.
+#[derive(Clone, Debug)]
+pub struct Platform {
+    /// The spec it was built from.
+    pub spec: PlatformSpec,
+    /// The fixed ground.
+    pub ground: RigidBodyHandle,
+    /// The ground's collider.
+    pub ground_collider: ColliderHandle,
+    /// The chassis (origin at the axle midpoint M).
+    pub chassis: RigidBodyHandle,
+    /// Left and right drive wheels.
+    pub wheels: [RigidBodyHandle; 2],
+    /// Their colliders.
+    pub wheel_colliders: [ColliderHandle; 2],
+    /// Their motorized revolute joints (the platform's two actuators).
+    pub wheel_joints: [ImpulseJointHandle; 2],
+    /// Front and rear caster balls.
+    pub casters: [RigidBodyHandle; 2],
+    /// Their colliders.
+    pub caster_colliders: [ColliderHandle; 2],
+}
+
+/// Collision group of the ground.
+pub const GROUND_GROUP: Group = Group::GROUP_1;
+/// Collision group of the parts that roll on the ground.
+pub const ROLLER_GROUP: Group = Group::GROUP_2;
+
+fn sphere_mass(kg: f64, radius_m: f64) -> MassProperties {
+    let i = (0.4 * kg * radius_m * radius_m) as f32;
+    MassProperties::new(Vector::ZERO, kg as f32, Vector::new(i, i, i))
+}
+
+impl Platform {
+    /// Builds the ground and the platform with M at (x, y) heading θ.
+    pub fn build(world: &mut PhysicsWorld, spec: PlatformSpec, x_m: f64, y_m: f64, theta_rad: f64) -> Self {
+        let ground = world.insert_body(RigidBodyBuilder::fixed());
+        // A thick slab: thin boxes give poor contacts (rapier#305).
+        let ground_collider = world.insert_collider(
+            ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)
+                .translation(Vector::new(0.0, 0.0, -0.5))
+                .friction(1.0)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(InteractionGroups::new(GROUND_GROUP, ROLLER_GROUP, InteractionTestMode::And)),
+            Some(ground),
+        );
+        let r = spec.wheel_radius_m as f32;
+        let rotation = Rotation::from_rotation_z(theta_rad as f32);
+        let origin = Vector::new(x_m as f32, y_m as f32, r);
+        let pose = Pose::from_parts(origin, rotation);
+        let [lx, ly, lz] = spec.chassis_size_m.map(|v| v as f32);
+        let chassis = world.insert_body(
+            RigidBodyBuilder::dynamic().pose(pose).can_sleep(false).additional_mass_properties(MassProperties::from_cuboid(
+                spec.chassis_kg as f32 / (lx * ly * lz),
+                Vector::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
+            )),
+        );
+        let roller_groups = InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
+        let half_b = 0.5 * spec.wheel_separation_m as f32;
+        let mut wheels = Vec::new();
+        for side in [1.0_f32, -1.0] {
+            let local = Vector::new(0.0, side * half_b, 0.0);
+            let wheel = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .pose(Pose::from_parts(pose * local, rotation))
+                    .additional_mass_properties(sphere_mass(spec.wheel_kg, spec.wheel_radius_m))
+                    .allow_fast_rotation(true)
+                    .can_sleep(false),
+            );
+            let collider = world.insert_collider(
+                ColliderBuilder::ball(r).density(0.0).friction(spec.wheel_friction as f32).collision_groups(roller_groups),
+                Some(wheel),
+            );
+            let joint = world.insert_impulse_joint(
+                chassis,
+                wheel,
+                RevoluteJointBuilder::new(Vector::Y)
+                    .local_anchor1(local)
+                    .local_anchor2(Vector::ZERO)
+                    .motor_model(MotorModel::ForceBased)
+                    .motor_velocity(0.0, spec.motor_gain_n_m_s as f32)
+                    .motor_max_force(spec.motor_max_torque_n_m as f32)
+                    .contacts_enabled(false),
+            );
+            wheels.push((wheel, collider, joint));
+        }
+        let rc = spec.caster_radius_m as f32;
+        let mut casters = Vec::new();
+        for along in [1.0_f32, -1.0] {
+            let local = Vector::new(along * spec.caster_offset_m as f32, 0.0, rc - r);
+            let caster = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .pose(Pose::from_parts(pose * local, rotation))
+                    .additional_mass_properties(sphere_mass(spec.caster_kg, spec.caster_radius_m))
+                    .allow_fast_rotation(true)
+                    .can_sleep(false),
+            );
+            let collider = world.insert_collider(
+                ColliderBuilder::ball(rc).density(0.0).friction(spec.caster_friction as f32).collision_groups(roller_groups),
+                Some(caster),
+            );
+            world.insert_impulse_joint(
+                chassis,
+                caster,
+                SphericalJointBuilder::new().local_anchor1(local).local_anchor2(Vector::ZERO).contacts_enabled(false),
+            );
+            casters.push((caster, collider));
+        }
+        Self {
+            spec,
+            ground,
+            ground_collider,
+            chassis,
+            wheels: [wheels[0].0, wheels[1].0],
+            wheel_colliders: [wheels[0].1, wheels[1].1],
+            wheel_joints: [wheels[0].2, wheels[1].2],
+            casters: [casters[0].0, casters[1].0],
+            caster_colliders: [casters[0].1, casters[1].1],
+        }
+    }
+
+    /// Sets the wheel motors for platform velocities (v, ω): rates (v ∓ ω b/2)/r.
+    pub fn drive(&self, world: &mut PhysicsWorld, v_m_s: f64, omega_rad_s: f64) {
+        let half_b = 0.5 * self.spec.wheel_separation_m;
+        let r = self.spec.wheel_radius_m;
+        let rates = [(v_m_s - omega_rad_s * half_b) / r, (v_m_s + omega_rad_s * half_b) / r];
+        for (joint, rate) in self.wheel_joints.iter().zip(rates) {
+            if let Some(j) = world.impulse_joints.get_mut(*joint, true) {
+                j.data.set_motor_velocity(JointAxis::AngX, rate as f32, self.spec.motor_gain_n_m_s as f32);
+            }
+        }
+    }
+
+    /// Pose of M: (x, y, heading θ) with θ unwrapped near `previous_theta_rad`.
+    #[must_use]
+    pub fn pose(&self, world: &PhysicsWorld, previous_theta_rad: f64) -> [f64; 3] {
+        let body = &world.bodies[self.chassis];
+        let p = body.translation();
+        let forward = body.rotation() * Vector::X;
+        let theta = f64::from(forward.y.atan2(forward.x));
+        let unwrapped = previous_theta_rad + dnmm_control::angle::wrap_to_pi(theta - previous_theta_rad);
+        [f64::from(p.x), f64::from(p.y), unwrapped]
+    }
+
+    /// (roll, pitch) of the chassis (rad): tilt of its left and forward axes out of level.
+    #[must_use]
+    pub fn roll_pitch_rad(&self, world: &PhysicsWorld) -> (f64, f64) {
+        let rot = world.bodies[self.chassis].rotation();
+        let left = *rot * Vector::Y;
+        let forward = *rot * Vector::X;
+        (f64::from(left.z.clamp(-1.0, 1.0).asin()), f64::from(forward.z.clamp(-1.0, 1.0).asin()))
+    }
+
+    /// Lateral (sideways) speed of M, which the nonholonomic constraint says is zero (m/s).
+    #[must_use]
+    pub fn lateral_speed_m_s(&self, world: &PhysicsWorld) -> f64 {
+        let body = &world.bodies[self.chassis];
+        let left = *body.rotation() * Vector::Y;
+        f64::from(body.velocity_at_point(body.translation()).dot(left))
+    }
+
+    /// Forward speed of M (m/s).
+    #[must_use]
+    pub fn forward_speed_m_s(&self, world: &PhysicsWorld) -> f64 {
+        let body = &world.bodies[self.chassis];
+        let forward = *body.rotation() * Vector::X;
+        f64::from(body.velocity_at_point(body.translation()).dot(forward))
+    }
+
+    /// Contacts of the drive wheels with the ground.
+    #[must_use]
+    pub fn wheel_contacts(&self, world: &PhysicsWorld) -> [ContactReading; 2] {
+        self.wheel_colliders.map(|c| contact_reading(world, c, self.ground_collider))
+    }
+
+    /// World position of a point of the chassis frame (m).
+    #[must_use]
+    pub fn world_from_chassis(&self, world: &PhysicsWorld, point: Vector3<f64>) -> Vector3<f64> {
+        crate::convert::from_rapier(world.bodies[self.chassis].position() * crate::convert::to_rapier(point))
+    }
+}
