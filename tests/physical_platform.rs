@@ -34,7 +34,8 @@ fn constant_wheel_rates_drive_a_circle_of_radius_v_over_omega() {
         let platform = Platform::build(&mut world, PlatformSpec::default(), 0.0, 0.0, 0.3);
         platform.drive(&mut world, v, omega);
         let dt = settings.dt_s;
-        let (mut path, mut max_lateral, mut max_tilt, mut theta) = (Vec::new(), 0.0_f64, 0.0_f64, 0.3);
+        let (mut path, mut max_lateral, mut max_tilt, mut theta) =
+            (Vec::new(), 0.0_f64, 0.0_f64, 0.3);
         for k in 1..=((2.0 * std::f64::consts::TAU / omega.abs()) / dt) as usize {
             world.step();
             let [x, y, th] = platform.pose(&world, theta);
@@ -48,9 +49,19 @@ fn constant_wheel_rates_drive_a_circle_of_radius_v_over_omega() {
         }
         let (_, _, radius) = fit_circle(&path);
         let expected = v / omega.abs();
-        println!("v = {v}, ω = {omega}: radius {radius:.5} m (expected {expected}), max lateral {max_lateral:.2e} m/s, max tilt {:.3}°", max_tilt.to_degrees());
-        assert!((radius - expected).abs() <= 0.01 * expected, "radius {radius} vs {expected}");
+        println!(
+            "v = {v}, ω = {omega}: radius {radius:.5} m (expected {expected}), max lateral {max_lateral:.2e} m/s, max tilt {:.3}°",
+            max_tilt.to_degrees()
+        );
+        assert!(
+            (radius - expected).abs() <= 0.01 * expected,
+            "radius {radius} vs {expected}"
+        );
         assert!(max_lateral <= 0.01 * v, "lateral slip {max_lateral} m/s");
-        assert!(max_tilt.to_degrees() < 2.0, "tilt {}°", max_tilt.to_degrees());
+        assert!(
+            max_tilt.to_degrees() < 2.0,
+            "tilt {}°",
+            max_tilt.to_degrees()
+        );
     }
 }

@@ -4,6 +4,7 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use dnmm_engine::{CsvSink, Engine, FanOut, NullSink, RunOptions, TickSink};
 use dnmm_ideal::{IdealEngine, IdealMode};
+use dnmm_physics::engine::PhysicalEngine;
 use dnmm_scenario::{Built, IdealModeKind, Scenario, ScenarioError};
 use std::io::BufWriter;
 use std::path::PathBuf;
@@ -23,6 +24,14 @@ enum Command {
     Run(RunArgs),
     /// Check a scenario file (and overrides) without running it.
     Check(ScenarioArgs),
+    /// List the physical scene: bodies, joints, colliders, contacts, actuators, springs, a_i.
+    Inspect {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the built-in scenarios, or print one (a commented template for your own).
     Scenarios {
         /// Print this built-in scenario's TOML.
@@ -51,6 +60,10 @@ struct ScenarioArgs {
 enum EngineChoice {
     /// The paper's kinematic equations.
     Ideal,
+    /// The Rapier scene: wheels and ball gears in rolling contact.
+    Physical,
+    /// Both, in lockstep under the same controller (one CSV, `engine` column).
+    Both,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -110,6 +123,12 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
             quiet: false,
         }),
         Some(Command::Run(args)) => run(&args),
+        Some(Command::Inspect { scenario, json }) => {
+            let (name, mut s) = load_scenario(&scenario)?;
+            let engine = physical_engine(&name, &mut s)?;
+            print!("{}", crate::report::inventory(&engine, json));
+            Ok(ExitCode::SUCCESS)
+        }
         Some(Command::Check(args)) => {
             let (name, _, built) = load(&args)?;
             for w in &built.warnings {
@@ -144,6 +163,15 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
 
 /// Loads, overrides and checks the scenario; errors are bad input.
 fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
+    let (name, scenario) = load_scenario(args)?;
+    let built = scenario
+        .build(&name)
+        .map_err(|e| input(blame_override(e, args)))?;
+    Ok((name, scenario, built))
+}
+
+/// Loads and overrides the scenario file (schema checks only).
+fn load_scenario(args: &ScenarioArgs) -> Result<(String, Scenario), Failure> {
     let mut overrides = args.overrides.clone();
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0) {
@@ -177,10 +205,24 @@ fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
             }
         }
     };
-    let built = scenario
-        .build(&name)
-        .map_err(|e| input(blame_override(e, args)))?;
-    Ok((name, scenario, built))
+    Ok((name, scenario))
+}
+
+/// Builds the physical scene and makes the scenario's gear ratios the ones its geometry gives
+/// (both engines then use them: the ratios are never fitted to the simulation).
+fn physical_engine(name: &str, scenario: &mut Scenario) -> Result<PhysicalEngine, Failure> {
+    // Domain checks of the whole file first, so a bad field is named before anything is built.
+    scenario.build(name).map_err(input)?;
+    let spec = scenario.physical_spec(name).map_err(input)?;
+    let i = &scenario.platform.initial;
+    let pose = dnmm_control::PlatformPose {
+        x_m: i.x_m,
+        y_m: i.y_m,
+        theta_rad: i.theta_rad,
+    };
+    let engine = PhysicalEngine::new(spec, pose, &scenario.arm.initial_joints_rad);
+    scenario.arm.gear_ratios = engine.gear_ratios().to_vec();
+    Ok(engine)
 }
 
 /// Names the flag when a domain error is about a field the command line set.
@@ -220,7 +262,23 @@ fn ideal_mode(s: &Scenario) -> IdealMode {
 }
 
 fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
-    let (name, scenario, built) = load(&args.scenario)?;
+    let (name, mut scenario) = load_scenario(&args.scenario)?;
+    let mut physical = match args.engine {
+        EngineChoice::Ideal => None,
+        EngineChoice::Physical | EngineChoice::Both => {
+            let engine = physical_engine(&name, &mut scenario)?;
+            if !args.quiet {
+                println!(
+                    "gear ratios from the physical geometry (used by both engines): {:?}",
+                    engine.gear_ratios()
+                );
+            }
+            Some(engine)
+        }
+    };
+    let built = scenario
+        .build(&name)
+        .map_err(|e| input(blame_override(e, &args.scenario)))?;
     for w in &built.warnings {
         eprintln!("warning: {w}");
     }
@@ -231,9 +289,13 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         ideal_mode(&scenario),
     )
     .map_err(input)?;
-    let mut engines: Vec<&mut dyn Engine> = match args.engine {
-        EngineChoice::Ideal => vec![&mut ideal],
-    };
+    let mut engines: Vec<&mut dyn Engine> = Vec::new();
+    if matches!(args.engine, EngineChoice::Ideal | EngineChoice::Both) {
+        engines.push(&mut ideal);
+    }
+    if let Some(p) = physical.as_mut() {
+        engines.push(p);
+    }
     let mut csv = match &args.csv {
         Some(path) => {
             let file = std::fs::File::create(path)

@@ -7,7 +7,11 @@
 //! wheel); every spring has a constant target. Not here: control laws (they come through
 //! [`dnmm_engine::Engine`]), logging.
 
+pub mod arm;
 pub mod convert;
+pub mod engine;
 pub mod parts;
 pub mod platform;
 pub mod rig;
+
+pub use rapier3d;

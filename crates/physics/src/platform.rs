@@ -93,7 +93,13 @@ fn sphere_mass(kg: f64, radius_m: f64) -> MassProperties {
 
 impl Platform {
     /// Builds the ground and the platform with M at (x, y) heading θ.
-    pub fn build(world: &mut PhysicsWorld, spec: PlatformSpec, x_m: f64, y_m: f64, theta_rad: f64) -> Self {
+    pub fn build(
+        world: &mut PhysicsWorld,
+        spec: PlatformSpec,
+        x_m: f64,
+        y_m: f64,
+        theta_rad: f64,
+    ) -> Self {
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         // A thick slab: thin boxes give poor contacts (rapier#305).
         let ground_collider = world.insert_collider(
@@ -101,7 +107,11 @@ impl Platform {
                 .translation(Vector::new(0.0, 0.0, -0.5))
                 .friction(1.0)
                 .friction_combine_rule(CoefficientCombineRule::Min)
-                .collision_groups(InteractionGroups::new(GROUND_GROUP, ROLLER_GROUP, InteractionTestMode::And)),
+                .collision_groups(InteractionGroups::new(
+                    GROUND_GROUP,
+                    ROLLER_GROUP,
+                    InteractionTestMode::And,
+                )),
             Some(ground),
         );
         let r = spec.wheel_radius_m as f32;
@@ -110,12 +120,16 @@ impl Platform {
         let pose = Pose::from_parts(origin, rotation);
         let [lx, ly, lz] = spec.chassis_size_m.map(|v| v as f32);
         let chassis = world.insert_body(
-            RigidBodyBuilder::dynamic().pose(pose).can_sleep(false).additional_mass_properties(MassProperties::from_cuboid(
-                spec.chassis_kg as f32 / (lx * ly * lz),
-                Vector::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
-            )),
+            RigidBodyBuilder::dynamic()
+                .pose(pose)
+                .can_sleep(false)
+                .additional_mass_properties(MassProperties::from_cuboid(
+                    spec.chassis_kg as f32 / (lx * ly * lz),
+                    Vector::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
+                )),
         );
-        let roller_groups = InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
+        let roller_groups =
+            InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
         let half_b = 0.5 * spec.wheel_separation_m as f32;
         let mut wheels = Vec::new();
         for side in [1.0_f32, -1.0] {
@@ -128,7 +142,10 @@ impl Platform {
                     .can_sleep(false),
             );
             let collider = world.insert_collider(
-                ColliderBuilder::ball(r).density(0.0).friction(spec.wheel_friction as f32).collision_groups(roller_groups),
+                ColliderBuilder::ball(r)
+                    .density(0.0)
+                    .friction(spec.wheel_friction as f32)
+                    .collision_groups(roller_groups),
                 Some(wheel),
             );
             let joint = world.insert_impulse_joint(
@@ -156,13 +173,19 @@ impl Platform {
                     .can_sleep(false),
             );
             let collider = world.insert_collider(
-                ColliderBuilder::ball(rc).density(0.0).friction(spec.caster_friction as f32).collision_groups(roller_groups),
+                ColliderBuilder::ball(rc)
+                    .density(0.0)
+                    .friction(spec.caster_friction as f32)
+                    .collision_groups(roller_groups),
                 Some(caster),
             );
             world.insert_impulse_joint(
                 chassis,
                 caster,
-                SphericalJointBuilder::new().local_anchor1(local).local_anchor2(Vector::ZERO).contacts_enabled(false),
+                SphericalJointBuilder::new()
+                    .local_anchor1(local)
+                    .local_anchor2(Vector::ZERO)
+                    .contacts_enabled(false),
             );
             casters.push((caster, collider));
         }
@@ -183,10 +206,17 @@ impl Platform {
     pub fn drive(&self, world: &mut PhysicsWorld, v_m_s: f64, omega_rad_s: f64) {
         let half_b = 0.5 * self.spec.wheel_separation_m;
         let r = self.spec.wheel_radius_m;
-        let rates = [(v_m_s - omega_rad_s * half_b) / r, (v_m_s + omega_rad_s * half_b) / r];
+        let rates = [
+            (v_m_s - omega_rad_s * half_b) / r,
+            (v_m_s + omega_rad_s * half_b) / r,
+        ];
         for (joint, rate) in self.wheel_joints.iter().zip(rates) {
             if let Some(j) = world.impulse_joints.get_mut(*joint, true) {
-                j.data.set_motor_velocity(JointAxis::AngX, rate as f32, self.spec.motor_gain_n_m_s as f32);
+                j.data.set_motor_velocity(
+                    JointAxis::AngX,
+                    rate as f32,
+                    self.spec.motor_gain_n_m_s as f32,
+                );
             }
         }
     }
@@ -198,7 +228,8 @@ impl Platform {
         let p = body.translation();
         let forward = body.rotation() * Vector::X;
         let theta = f64::from(forward.y.atan2(forward.x));
-        let unwrapped = previous_theta_rad + dnmm_control::angle::wrap_to_pi(theta - previous_theta_rad);
+        let unwrapped =
+            previous_theta_rad + dnmm_control::angle::wrap_to_pi(theta - previous_theta_rad);
         [f64::from(p.x), f64::from(p.y), unwrapped]
     }
 
@@ -208,7 +239,10 @@ impl Platform {
         let rot = world.bodies[self.chassis].rotation();
         let left = *rot * Vector::Y;
         let forward = *rot * Vector::X;
-        (f64::from(left.z.clamp(-1.0, 1.0).asin()), f64::from(forward.z.clamp(-1.0, 1.0).asin()))
+        (
+            f64::from(left.z.clamp(-1.0, 1.0).asin()),
+            f64::from(forward.z.clamp(-1.0, 1.0).asin()),
+        )
     }
 
     /// Lateral (sideways) speed of M, which the nonholonomic constraint says is zero (m/s).
@@ -230,12 +264,15 @@ impl Platform {
     /// Contacts of the drive wheels with the ground.
     #[must_use]
     pub fn wheel_contacts(&self, world: &PhysicsWorld) -> [ContactReading; 2] {
-        self.wheel_colliders.map(|c| contact_reading(world, c, self.ground_collider))
+        self.wheel_colliders
+            .map(|c| contact_reading(world, c, self.ground_collider))
     }
 
     /// World position of a point of the chassis frame (m).
     #[must_use]
     pub fn world_from_chassis(&self, world: &PhysicsWorld, point: Vector3<f64>) -> Vector3<f64> {
-        crate::convert::from_rapier(world.bodies[self.chassis].position() * crate::convert::to_rapier(point))
+        crate::convert::from_rapier(
+            world.bodies[self.chassis].position() * crate::convert::to_rapier(point),
+        )
     }
 }

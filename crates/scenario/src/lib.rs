@@ -7,11 +7,13 @@
 mod build;
 mod error;
 mod load;
+mod physical;
 mod types;
 
 pub use build::Built;
 pub use error::ScenarioError;
 pub use load::{Override, Segment, load_file, load_str};
+pub use physical::{ArmPhysical, GuardPhysical, Physical, PlatformPhysical, Solver};
 pub use types::*;
 
 /// Scenarios compiled into the binary, by name: the first is the default.

@@ -24,6 +24,9 @@ pub struct Scenario {
     pub platform: Platform,
     /// The arm.
     pub arm: Arm,
+    /// The physical scene (Rapier); defaults throughout.
+    #[serde(default)]
+    pub physical: crate::physical::Physical,
 }
 
 /// Timing of a run.

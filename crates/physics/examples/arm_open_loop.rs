@@ -1,0 +1,108 @@
+//! The physical arm on a fixed base under open-loop inputs, against the ideal model (3)–(4)
+//! with the gear ratios its geometry gives:
+//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant]`.
+//! Prints the RMS joint-angle difference over 10 s and the cost per physics step.
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use dnmm_control::{ArmGeometry, ArmInput};
+use dnmm_physics::arm::{Arm, ArmPlacement, ArmSpec};
+use dnmm_physics::parts::{SolverSettings, new_world};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let num = |i: usize, d: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(d);
+    let gravity = num(0, 0.0);
+    let defaults = SolverSettings::default();
+    let settings = SolverSettings {
+        substeps: num(1, defaults.substeps as f64) as usize,
+        pgs_iterations: num(2, defaults.pgs_iterations as f64) as usize,
+        ..defaults
+    };
+    let constant = args.get(3).is_some_and(|a| a == "constant");
+    let mut world = new_world(&settings, [0.0, 0.0, -gravity]);
+    let base = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
+    // K_0: x forward, y up, z = n̂ = −Y.
+    let base_from_k0 = Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
+            Vector3::x(),
+            Vector3::z(),
+            -Vector3::y(),
+        ])),
+    );
+    let q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
+    let links = vec![0.65, 0.65, 0.2];
+    let mut arm = Arm::build(
+        &mut world,
+        ArmSpec::for_links(links.clone()),
+        &ArmPlacement {
+            base,
+            base_from_k0,
+            joints_rad: q0.to_vec(),
+        },
+    );
+    let geometry = ArmGeometry::new(links, arm.gear_ratios.clone()).unwrap();
+    let u = |t: f64| {
+        if constant {
+            ArmInput {
+                u1_rad_s: 0.0,
+                u2_rad_s: 1.0,
+            }
+        } else {
+            ArmInput {
+                u1_rad_s: (1.3 * t).sin(),
+                u2_rad_s: 2.0 * (0.7 * t + 0.5).sin(),
+            }
+        }
+    };
+    let dt = settings.dt_s;
+    let (mut ideal, mut sq) = (q0, [0.0; 3]);
+    let steps = (10.0 / dt) as usize;
+    let started = std::time::Instant::now();
+    for k in 0..steps {
+        let cmd = u(k as f64 * dt);
+        arm.drive(&mut world, cmd.u1_rad_s, cmd.u2_rad_s);
+        world.step();
+        // The ideal arm under the same held input, RK4.
+        let f = |q: &[f64; 3]| {
+            let mut d = [0.0; 3];
+            geometry.joint_rates(q, cmd, &mut d);
+            d
+        };
+        let add = |q: &[f64; 3], d: &[f64; 3], h: f64| {
+            [q[0] + h * d[0], q[1] + h * d[1], q[2] + h * d[2]]
+        };
+        let k1 = f(&ideal);
+        let k2 = f(&add(&ideal, &k1, 0.5 * dt));
+        let k3 = f(&add(&ideal, &k2, 0.5 * dt));
+        let k4 = f(&add(&ideal, &k3, dt));
+        for i in 0..3 {
+            ideal[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        let phys = arm.joint_angles(&world, base);
+        for i in 0..3 {
+            sq[i] += (phys[i] - ideal[i]).powi(2);
+        }
+    }
+    let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());
+    let forces: Vec<String> = arm
+        .contact_readings(&world)
+        .iter()
+        .zip(&arm.contacts)
+        .map(|(r, c)| format!("{}: {:.1} N", c.name, r.normal_force_n))
+        .collect();
+    println!("gear ratios from the geometry {:?}", arm.gear_ratios);
+    println!("final contact forces: {}", forces.join(", "));
+    println!(
+        "gravity {gravity} m/s², {} substeps, {} PGS, {} inputs: RMS joint-angle difference {:.2}°, {:.2}°, {:.2}°; {:.1} µs per physics step",
+        settings.substeps,
+        settings.pgs_iterations,
+        if constant { "constant" } else { "sinusoidal" },
+        rms[0],
+        rms[1],
+        rms[2],
+        started.elapsed().as_secs_f64() * 1e6 / steps as f64
+    );
+}

@@ -1,0 +1,769 @@
+//! The nonholonomic arm in rigid bodies: n links on passive revolute joints (joint 1 motorized:
+//! u1), moved through n − 1 Nakamura–Chung–Sørdalen ball gears (the first gear's input wheel
+//! motorized: u2). Everything else turns because spheres roll on spheres.
+//!
+//! Frames. Each link i has a kinematic frame K_i: origin on joint i, x towards joint i+1, z along
+//! the joint axis n̂ (all joint axes are parallel, n̂ = −Y of the platform), y = n̂ × x. K_0 is the
+//! arm base frame (x forward, y up). θ_i is the rotation of K_i relative to K_{i−1} about n̂, so
+//! the end effector is at Σ l_i (cos φ_i, sin φ_i) in K_0 as in (15).
+//!
+//! Gear i sits at joint i. In K_{i−1} and K_i alike, let e_s be the direction at angle −δ from x
+//! and e_c = n̂ × e_s.
+//! - The ball's centre is on joint i's axis, held by a spherical joint to link i−1.
+//! - The input wheel IW_i touches the ball's pole on the +n̂ side and spins about e_s of link
+//!   i−1. For i = 1 it is on the base and is the u2 actuator.
+//! - On link i, the sine wheel OW_s touches the equator at e_s (so its angle from IW_i's axis is
+//!   θ_i) and spins about n̂ × e_s: ω = −(r_IW/r_OW) sin θ_i · ω_IW.
+//! - The cosine wheel OW_c touches the equator at e_c and spins about −e_s: its axle is a shaft
+//!   along link i that carries IW_{i+1} at its far end, so ω_IW,i+1 = (r_IW/r_OWc) cos θ_i · ω_IW.
+//!   The shaft is offset from joint i by (r_b + r_OWc) along e_c, which is why joint i+1 lies at
+//!   angle δ from e_s: sin δ = (r_b + r_OWc)/l_i, the same δ on every link.
+//! - The sine wheel drives a shaft (W1 at one end, W2 at the other) through a 90° bevel pair of
+//!   spheres; W2 drives, through a second bevel pair, a sphere D on link i+1 that slides along
+//!   joint i+1's axis: θ̇_{i+1} ∝ ω_OWs.
+//! - Every contact is preloaded by exactly one constant-target spring on a one-axis mount (the
+//!   cosine shaft towards its ball, later balls up into their input wheel, D into W2); the last
+//!   gear needs no cosine wheel.
+//!
+//! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
+
+use crate::convert::{from_rapier, to_rapier};
+use crate::parts::{ContactReading, contact_reading};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+/// Dimensions, masses and preloads of the arm's mechanism.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmSpec {
+    /// Link lengths l_1..l_n (m), joint to joint.
+    pub link_lengths_m: Vec<f64>,
+    /// Link masses (kg), spread along each link.
+    pub link_kg: f64,
+    /// Ball radius r_b (m).
+    pub ball_radius_m: f64,
+    /// Input wheel radii r_IW of gears 1..n−1 (m).
+    pub input_radii_m: Vec<f64>,
+    /// Sine wheel radius (m).
+    pub sine_radius_m: f64,
+    /// Cosine wheel radius of the first geared link (m); the others follow from the common δ.
+    pub cosine_radius_m: f64,
+    /// Radius of the shaft wheel W1 that the sine wheel drives (m).
+    pub shaft_near_radius_m: f64,
+    /// Radius of the shaft wheel W2 that drives the next joint (m).
+    pub shaft_far_radius_m: f64,
+    /// Radius of the sphere D on the next link's joint axis (m).
+    pub joint_sphere_radius_m: f64,
+    /// Preload of the gear contacts (N).
+    pub gear_preload_n: f64,
+    /// Preload of the shaft drives (N).
+    pub drive_preload_n: f64,
+    /// Stiffness of the preload springs (N/m).
+    pub spring_n_m: f64,
+    /// Friction coefficient of the transmission contacts.
+    pub friction: f64,
+    /// Mass of the balls, wheels and shafts (kg each).
+    pub part_kg: f64,
+    /// Mass of each spring mount (kg).
+    pub mount_kg: f64,
+    /// Velocity gain of the two arm motors (N·m per rad/s).
+    pub motor_gain_n_m_s: f64,
+    /// Torque limit of the two arm motors (N·m).
+    pub motor_max_torque_n_m: f64,
+}
+
+impl ArmSpec {
+    /// The default mechanism for the given link lengths.
+    #[must_use]
+    pub fn for_links(link_lengths_m: Vec<f64>) -> Self {
+        let gears = link_lengths_m.len().saturating_sub(1);
+        let mut input_radii_m = vec![0.02; gears];
+        if let Some(first) = input_radii_m.first_mut() {
+            *first = 0.01;
+        }
+        Self {
+            link_lengths_m,
+            link_kg: 0.3,
+            ball_radius_m: 0.02,
+            input_radii_m,
+            sine_radius_m: 0.01,
+            cosine_radius_m: 0.01,
+            shaft_near_radius_m: 0.02,
+            shaft_far_radius_m: 0.01,
+            joint_sphere_radius_m: 0.02,
+            gear_preload_n: 20.0,
+            drive_preload_n: 20.0,
+            spring_n_m: 2_000.0,
+            friction: 1.0,
+            part_kg: 0.2,
+            mount_kg: 0.5,
+            motor_gain_n_m_s: 50.0,
+            motor_max_torque_n_m: 20.0,
+        }
+    }
+}
+
+/// A rolling contact the mechanism relies on.
+#[derive(Clone, Debug)]
+pub struct MechanismContact {
+    /// Human-readable name ("gear 1: ball–input wheel").
+    pub name: String,
+    /// The two colliders.
+    pub colliders: [ColliderHandle; 2],
+}
+
+/// A body of the arm, named for inventories.
+#[derive(Clone, Debug)]
+pub struct NamedBody {
+    /// Name.
+    pub name: String,
+    /// Handle.
+    pub handle: RigidBodyHandle,
+}
+
+/// The arm, built.
+#[derive(Clone, Debug)]
+pub struct Arm {
+    /// The spec.
+    pub spec: ArmSpec,
+    /// Link bodies 1..n.
+    pub links: Vec<RigidBodyHandle>,
+    /// Revolute joints 1..n (joint 1 is the u1 actuator).
+    pub joints: Vec<ImpulseJointHandle>,
+    /// The u2 actuator: the first input wheel's revolute joint.
+    pub input_joint: ImpulseJointHandle,
+    /// The first input wheel.
+    pub input_wheel: RigidBodyHandle,
+    /// Its mount.
+    pub input_mount: RigidBodyHandle,
+    /// Ball bodies of gears 1..n−1.
+    pub balls: Vec<RigidBodyHandle>,
+    /// Every body of the arm with a name.
+    pub bodies: Vec<NamedBody>,
+    /// The contacts the mechanism relies on.
+    pub contacts: Vec<MechanismContact>,
+    /// Gear ratios a_2..a_n from the geometry.
+    pub gear_ratios: Vec<f64>,
+    /// Per gear: rolling ratios (sine wheel → sine shaft, sine shaft → next joint).
+    pub stage_ratios: Vec<[f64; 2]>,
+    /// δ (rad): angle between a link's gear axis e_s and its joint-to-joint line.
+    pub delta_rad: f64,
+    /// Joint axis n̂ in the base frame of the arm (the chassis frame).
+    base_from_k0: Isometry3<f64>,
+    /// Previous joint angles, for unwrapping.
+    last_angles: Vec<f64>,
+    /// Spring preload targets per mount (for inventories): (name, force in N).
+    pub springs: Vec<(String, f64)>,
+}
+
+fn rot_about_z(angle: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle)
+}
+
+fn pose_of(iso: &Isometry3<f64>) -> Pose {
+    let q = iso.rotation;
+    Pose::from_parts(
+        to_rapier(iso.translation.vector),
+        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
+    )
+}
+
+/// A shaft of `kg` and `length_m` spinning about its own axis (local `axis`).
+fn shaft_mass(kg: f64, length_m: f64, radius_m: f64, axis: Vector3<f64>) -> MassProperties {
+    let along = 0.5 * kg * radius_m * radius_m;
+    let across = kg * length_m * length_m / 12.0 + 0.25 * kg * radius_m * radius_m;
+    // Principal inertia in a frame whose x is the shaft axis, rotated into the body frame.
+    let rot = UnitQuaternion::rotation_between(&Vector3::x(), &axis)
+        .unwrap_or_else(UnitQuaternion::identity);
+    let mut mp = MassProperties::new(
+        Vector::ZERO,
+        kg as f32,
+        Vector::new(along as f32, across as f32, across as f32),
+    );
+    mp.principal_inertia_local_frame =
+        Rotation::from_xyzw(rot.i as f32, rot.j as f32, rot.k as f32, rot.w as f32);
+    mp
+}
+
+fn part_mass(kg: f64, radius_m: f64) -> MassProperties {
+    let i = (0.4 * kg * radius_m * radius_m) as f32;
+    MassProperties::new(Vector::ZERO, kg as f32, Vector::new(i, i, i))
+}
+
+/// ω_B/ω_A for a rolling point contact at C between a body turning about axis `a` through
+/// `pa` and one turning about `b` through `pb` (both rates relative to one frame).
+#[must_use]
+pub fn rolling_ratio(
+    a: Vector3<f64>,
+    pa: Vector3<f64>,
+    b: Vector3<f64>,
+    pb: Vector3<f64>,
+    c: Vector3<f64>,
+) -> f64 {
+    let va = a.cross(&(c - pa));
+    let vb = b.cross(&(c - pb));
+    va.dot(&vb) / vb.norm_squared()
+}
+
+struct Builder<'w> {
+    world: &'w mut PhysicsWorld,
+    spec: ArmSpec,
+    bodies: Vec<NamedBody>,
+    contacts: Vec<MechanismContact>,
+    springs: Vec<(String, f64)>,
+    next_group: u32,
+}
+
+impl Builder<'_> {
+    /// Inserts a joint of the mechanism. Impulse joints: Rapier's multibody (reduced
+    /// coordinate) joints were tried and lost the motors' hold (measured: the arm fell away).
+    fn joint(
+        &mut self,
+        parent: RigidBodyHandle,
+        child: RigidBodyHandle,
+        joint: impl Into<GenericJoint>,
+    ) -> ImpulseJointHandle {
+        self.world.insert_impulse_joint(parent, child, joint)
+    }
+
+    /// A fresh collision group for one contact pair (bits 3..32; 1 and 2 are the ground's).
+    fn pair_group(&mut self) -> Group {
+        let bit = 2 + (self.next_group % 30);
+        self.next_group += 1;
+        Group::from_bits_truncate(1 << bit)
+    }
+
+    fn body(
+        &mut self,
+        name: String,
+        pose: &Isometry3<f64>,
+        mass: MassProperties,
+    ) -> RigidBodyHandle {
+        let h = self.world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(pose_of(pose))
+                .additional_mass_properties(mass)
+                .allow_fast_rotation(true)
+                .can_sleep(false),
+        );
+        self.bodies.push(NamedBody { name, handle: h });
+        h
+    }
+
+    fn sphere(
+        &mut self,
+        body: RigidBodyHandle,
+        local_m: Vector3<f64>,
+        radius_m: f64,
+        groups: Group,
+    ) -> ColliderHandle {
+        self.world.insert_collider(
+            ColliderBuilder::ball(radius_m as f32)
+                .translation(to_rapier(local_m))
+                .density(0.0)
+                .friction(self.spec.friction as f32)
+                .collision_groups(InteractionGroups::new(
+                    groups,
+                    groups,
+                    InteractionTestMode::And,
+                )),
+            Some(body),
+        )
+    }
+
+    /// A mount at `center_link` (link frame) that slides only along `dir_link`, where a
+    /// constant-target spring pushes it with `force_n` (N, signed along `dir_link`).
+    fn spring_mount(
+        &mut self,
+        name: &str,
+        link: RigidBodyHandle,
+        world_from_link: &Isometry3<f64>,
+        center_link: Vector3<f64>,
+        dir_link: Vector3<f64>,
+        force_n: f64,
+    ) -> RigidBodyHandle {
+        let pose = world_from_link * Translation3::from(center_link);
+        let mount = self.body(
+            format!("{name} mount"),
+            &pose,
+            part_mass(self.spec.mount_kg, 0.03),
+        );
+        let k = self.spec.spring_n_m as f32;
+        let damping = 2.0 * (k * 0.03).sqrt();
+        let basis = UnitQuaternion::rotation_between(&Vector3::x(), &dir_link.normalize())
+            .unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+            });
+        // Constant target: the spring's rest position lies past the touching position.
+        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+            .local_frame1(pose_of(&Isometry3::from_parts(
+                Translation3::from(center_link),
+                basis,
+            )))
+            .local_frame2(pose_of(&Isometry3::from_parts(
+                Translation3::identity(),
+                basis,
+            )))
+            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .motor_position(JointAxis::LinX, force_n as f32 / k, k, damping)
+            .limits(JointAxis::LinX, [-0.01, 0.01])
+            .contacts_enabled(false);
+        self.joint(link, mount, joint);
+        self.springs.push((format!("{name} mount"), force_n.abs()));
+        mount
+    }
+
+    /// A wheel spinning about `axis_link` on a [`Builder::spring_mount`].
+    #[allow(clippy::too_many_arguments)]
+    fn mounted_wheel(
+        &mut self,
+        name: &str,
+        link: RigidBodyHandle,
+        world_from_link: &Isometry3<f64>,
+        center_link: Vector3<f64>,
+        axis_link: Vector3<f64>,
+        spring: (Vector3<f64>, f64),
+        mass: MassProperties,
+    ) -> (RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle) {
+        let mount = self.spring_mount(name, link, world_from_link, center_link, spring.0, spring.1);
+        let pose = world_from_link * Translation3::from(center_link);
+        let wheel = self.body(name.to_owned(), &pose, mass);
+        let j = self.joint(
+            mount,
+            wheel,
+            RevoluteJointBuilder::new(to_rapier(axis_link.normalize())).contacts_enabled(false),
+        );
+        (mount, wheel, j)
+    }
+}
+
+/// What [`Arm::build`] needs to know about where the arm sits.
+pub struct ArmPlacement {
+    /// The body the arm is mounted on (the chassis).
+    pub base: RigidBodyHandle,
+    /// Arm base frame K_0 in the base body's frame.
+    pub base_from_k0: Isometry3<f64>,
+    /// Initial joint angles (rad).
+    pub joints_rad: Vec<f64>,
+}
+
+impl Arm {
+    /// Builds the arm on `placement.base` at the given joint angles.
+    ///
+    /// # Panics
+    /// Never for a spec that passed [`crate::PhysicalError`] validation (lengths > 0, n ≥ 2).
+    #[must_use]
+    pub fn build(world: &mut PhysicsWorld, spec: ArmSpec, placement: &ArmPlacement) -> Self {
+        let n = spec.link_lengths_m.len();
+        let rb = spec.ball_radius_m;
+        // One δ for every geared link, set by the first (sin δ = (r_b + r_OWc)/l_1).
+        let delta = ((rb + spec.cosine_radius_m) / spec.link_lengths_m[0]).asin();
+        let world_from_base = {
+            let p = world.bodies[placement.base].position();
+            let t = from_rapier(p.translation);
+            let q = p.rotation;
+            Isometry3::from_parts(
+                Translation3::from(t),
+                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                    f64::from(q.w),
+                    f64::from(q.x),
+                    f64::from(q.y),
+                    f64::from(q.z),
+                )),
+            )
+        };
+        // K_0 has x forward, y up, z = n̂ = −Y of the base (right).
+        let world_from_k0 = world_from_base * placement.base_from_k0;
+        let es = Vector3::new(delta.cos(), -delta.sin(), 0.0); // e_s in any K_i
+        let ec = Vector3::new(delta.sin(), delta.cos(), 0.0); // n̂ × e_s
+        let nz = Vector3::z();
+        // World poses of the kinematic frames K_1..K_n.
+        let mut k_frames = Vec::with_capacity(n);
+        let mut frame = world_from_k0;
+        for (i, th) in placement.joints_rad.iter().enumerate() {
+            if i > 0 {
+                frame *= Translation3::new(spec.link_lengths_m[i - 1], 0.0, 0.0);
+            }
+            frame *= rot_about_z(*th);
+            k_frames.push(frame);
+        }
+        let mut b = Builder {
+            world,
+            spec: spec.clone(),
+            bodies: Vec::new(),
+            contacts: Vec::new(),
+            springs: Vec::new(),
+            next_group: 0,
+        };
+        let mut links = Vec::with_capacity(n);
+        let mut joints = Vec::with_capacity(n);
+        for i in 0..n {
+            let l = spec.link_lengths_m[i];
+            let m = spec.link_kg as f32;
+            let ixx = (m * (l * l) as f32 / 12.0).max(1e-4);
+            let mass = MassProperties::new(
+                Vector::new(0.5 * l as f32, 0.0, 0.0),
+                m,
+                Vector::new(1e-4, ixx, ixx),
+            );
+            let h = b.body(format!("link {}", i + 1), &k_frames[i], mass);
+            let (parent, anchor1) = if i == 0 {
+                (placement.base, placement.base_from_k0.translation.vector)
+            } else {
+                (
+                    links[i - 1],
+                    Vector3::new(spec.link_lengths_m[i - 1], 0.0, 0.0),
+                )
+            };
+            // The joint axis n̂ seen from the parent: for the base, K_0's z in base coordinates.
+            let axis1 = if i == 0 {
+                placement.base_from_k0.rotation * nz
+            } else {
+                nz
+            };
+            let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(pose_of(&Isometry3::from_parts(
+                    Translation3::from(anchor1),
+                    UnitQuaternion::rotation_between(&Vector3::x(), &axis1)
+                        .unwrap_or_else(UnitQuaternion::identity),
+                )))
+                .local_frame2(pose_of(&Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::rotation_between(&Vector3::x(), &nz)
+                        .unwrap_or_else(UnitQuaternion::identity),
+                )))
+                .contacts_enabled(false);
+            if i == 0 {
+                joint = joint
+                    .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                    .motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s as f32)
+                    .motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m as f32);
+            }
+            joints.push(b.joint(parent, h, joint));
+            links.push(h);
+        }
+        // Gears.
+        let mut balls = Vec::new();
+        let mut gear_ratios = Vec::new();
+        let mut stage_ratios = Vec::new();
+        let mut lateral = 0.0_f64; // ball centre along n̂ in K frames
+        let mut input_chain = 1.0_f64; // Π (r_IW/r_OWc) of the cos shafts so far
+        let mut first_input: Option<(RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle)> = None;
+        let mut upstream_input: Option<(ColliderHandle, f64)> = None; // IW_{i} collider on the previous cos shaft
+        let (fg, fd) = (spec.gear_preload_n, spec.drive_preload_n);
+        for g in 0..n - 1 {
+            let gear = g + 1; // gear at joint `gear`, between link g (0 = base) and link g+1
+            let r_iw = spec.input_radii_m[g];
+            let ball_local = Vector3::new(0.0, 0.0, lateral);
+            // The ball hangs on the previous link (or the base) at joint `gear`.
+            let (prev_body, world_from_prev, prev_from_joint) = if g == 0 {
+                (placement.base, world_from_base, placement.base_from_k0)
+            } else {
+                (
+                    links[g - 1],
+                    k_frames[g - 1],
+                    Isometry3::translation(spec.link_lengths_m[g - 1], 0.0, 0.0),
+                )
+            };
+            let ball_in_prev = prev_from_joint * Point3::from(ball_local);
+            let world_from_joint = world_from_prev * prev_from_joint;
+            let ball_pose = world_from_joint * Translation3::from(ball_local);
+            let ball = b.body(
+                format!("gear {gear} ball"),
+                &ball_pose,
+                part_mass(spec.part_kg * 4.0, rb),
+            );
+            // Gear 1's ball is held by the base; later balls ride a carrier that a spring
+            // pushes along the joint axis into the input wheel above them (the cosine shaft
+            // has only one spring, towards its own ball).
+            let (holder, anchor) = if g == 0 {
+                (prev_body, ball_in_prev.coords)
+            } else {
+                let carrier = b.spring_mount(
+                    &format!("gear {gear} ball"),
+                    prev_body,
+                    &world_from_prev,
+                    ball_in_prev.coords,
+                    nz,
+                    fg,
+                );
+                (carrier, Vector3::zeros())
+            };
+            b.joint(
+                holder,
+                ball,
+                SphericalJointBuilder::new()
+                    .local_anchor1(to_rapier(anchor))
+                    .local_anchor2(Vector::ZERO)
+                    .contacts_enabled(false),
+            );
+            balls.push(ball);
+            let group_in = b.pair_group();
+            let group_s = b.pair_group();
+            let group_c = b.pair_group();
+            let group_w1 = b.pair_group();
+            let group_d = b.pair_group();
+            let last = gear == n - 1;
+            let ball_groups = group_in | group_s | if last { Group::NONE } else { group_c };
+            let ball_collider = b.sphere(ball, Vector3::zeros(), rb, ball_groups);
+            // Input wheel: on the base for gear 1 (the u2 actuator), else the previous cos shaft's far wheel.
+            let input_collider = if g == 0 {
+                let center = ball_local + nz * (rb + r_iw);
+                let (mount, wheel, joint) = b.mounted_wheel(
+                    "gear 1 input wheel",
+                    placement.base,
+                    &world_from_base,
+                    (placement.base_from_k0 * Point3::from(center)).coords,
+                    placement.base_from_k0.rotation * es,
+                    (placement.base_from_k0.rotation * nz, -fg),
+                    part_mass(spec.part_kg, r_iw),
+                );
+                let c = b.sphere(wheel, Vector3::zeros(), r_iw, group_in);
+                if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
+                    j.data
+                        .set_motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                        .set_motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s as f32)
+                        .set_motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m as f32);
+                }
+                first_input = Some((mount, wheel, joint));
+                c
+            } else {
+                let (c, _) = upstream_input.take().unwrap_or((ball_collider, 0.0));
+                // Add this pair's group to the upstream wheel's collider.
+                if let Some(col) = b.world.colliders.get_mut(c) {
+                    let groups = col.collision_groups();
+                    let g2 = groups.memberships | group_in;
+                    col.set_collision_groups(InteractionGroups::new(
+                        g2,
+                        g2,
+                        InteractionTestMode::And,
+                    ));
+                }
+                c
+            };
+            b.contacts.push(MechanismContact {
+                name: format!("gear {gear}: ball – input wheel"),
+                colliders: [ball_collider, input_collider],
+            });
+
+            // Link g+1 carries the output side.
+            let out_link = links[g];
+            let world_from_out = k_frames[g];
+            let r_os = spec.sine_radius_m;
+            let o_center = ball_local + es * (rb + r_os);
+            let t_s = nz.cross(&es);
+            // Sine wheel: pushed into the ball along −e_s.
+            let (_, ow_s, _) = b.mounted_wheel(
+                &format!("gear {gear} sine wheel"),
+                out_link,
+                &world_from_out,
+                o_center,
+                t_s,
+                (es, -fg),
+                part_mass(spec.part_kg, r_os),
+            );
+            let ow_s_collider = b.sphere(ow_s, Vector3::zeros(), r_os, group_s | group_w1);
+            b.contacts.push(MechanismContact {
+                name: format!("gear {gear}: ball – sine wheel"),
+                colliders: [ball_collider, ow_s_collider],
+            });
+
+            // Joint gear+1 position in link frame: (l, 0) in K_{g+1}; D sphere on its axis.
+            let l = spec.link_lengths_m[g];
+            let joint_next = Vector3::new(l, 0.0, 0.0);
+            // Sine shaft: from A on the sine wheel's axis line (on the −e_c side) to B on joint
+            // gear+1's axis, raised along n̂ away from the cos shaft.
+            // Apex A on the sine wheel's axis, as far from its centre as W1 will be from A:
+            // a 90° bevel pair whose contact sits well off both axes.
+            let r_w1 = spec.shaft_near_radius_m;
+            let h_a = (r_os + r_w1) / std::f64::consts::SQRT_2;
+            let a_pt = o_center - ec * h_a;
+            let b_pt = joint_next + nz * (lateral + 4.0 * rb);
+            let axis = (b_pt - a_pt).normalize();
+            // W1 on the shaft touching the sine wheel: |A + σ axis − O| = r_os + r_w1.
+            let ao = a_pt - o_center;
+            let (bq, cq) = (
+                2.0 * ao.dot(&axis),
+                ao.norm_squared() - (r_os + r_w1).powi(2),
+            );
+            let sigma1 = 0.5 * (-bq + (bq * bq - 4.0 * cq).max(0.0).sqrt());
+            let w1 = a_pt + axis * sigma1;
+            // W2 on the shaft σ2 before B; D on the joint axis ζ beyond B, touching W2: a
+            // bevel pair with its apex at B.
+            let r_w2 = spec.shaft_far_radius_m;
+            let r_d = spec.joint_sphere_radius_m;
+            let sigma2 = 2.0 * r_w2;
+            let w2 = b_pt - axis * sigma2;
+            // |−σ2·axis − ζ·n̂| = r_w2 + r_d → ζ² + 2σ2(axis·n̂)ζ + σ2² − (r_w2 + r_d)² = 0.
+            let an = axis.dot(&nz);
+            let disc = (sigma2 * an).powi(2) - (sigma2 * sigma2 - (r_w2 + r_d).powi(2));
+            let zeta = -sigma2 * an + disc.max(0.0).sqrt();
+            let d_center = b_pt + nz * zeta;
+            let shaft_center = 0.5 * (w1 + w2);
+            let u1 = (w1 - o_center).normalize();
+            let u2 = (w2 - d_center).normalize();
+            // The shaft's mount presses W1 towards the sine wheel and W2 towards D.
+            let (_, shaft, _) = b.mounted_wheel(
+                &format!("gear {gear} sine shaft"),
+                out_link,
+                &world_from_out,
+                shaft_center,
+                axis,
+                (u1, -fd),
+                shaft_mass(spec.part_kg * 3.0, (w2 - w1).norm(), 0.005, axis),
+            );
+            let w1_collider = b.sphere(shaft, w1 - shaft_center, r_w1, group_w1);
+            let w2_collider = b.sphere(shaft, w2 - shaft_center, r_w2, group_d);
+            b.contacts.push(MechanismContact {
+                name: format!("gear {gear}: sine wheel – shaft"),
+                colliders: [ow_s_collider, w1_collider],
+            });
+            let next_link = links[g + 1];
+            // D slides along joint gear+1's axis (so it stays on it), pushed into W2.
+            let d_local = d_center - joint_next; // along n̂: the same in K_{gear+1}
+            let push = fd / u2.dot(&nz).abs().max(0.2) * u2.dot(&nz).signum();
+            let d_mount = b.spring_mount(
+                &format!("joint {} sphere", gear + 1),
+                next_link,
+                &k_frames[g + 1],
+                d_local,
+                nz,
+                push,
+            );
+            let d_collider = b.sphere(d_mount, Vector3::zeros(), r_d, group_d);
+            b.contacts.push(MechanismContact {
+                name: format!("joint {}: shaft – joint sphere", gear + 1),
+                colliders: [w2_collider, d_collider],
+            });
+            // Rolling ratios, all relative to link g+1: sine wheel → shaft → next joint.
+            let c1 = o_center + u1 * r_os;
+            let to_shaft = rolling_ratio(t_s, o_center, axis, w1, c1);
+            let c2 = d_center + u2 * r_d;
+            let to_joint = rolling_ratio(axis, w2, nz, joint_next, c2);
+            // ω_OWs = −(r_IW/r_OWs) sin θ · ω_IW (module docs).
+            gear_ratios.push(-(r_iw / r_os) * to_shaft * to_joint * input_chain);
+            stage_ratios.push([to_shaft, to_joint]);
+
+            if !last {
+                let r_oc = l * delta.sin() - rb;
+                let c_center = ball_local + ec * (rb + r_oc);
+                let r_iw_next = spec.input_radii_m[g + 1];
+                // The far wheel sits over the next ball's pole: joint gear+1 + (r_b + r_IW) n̂ at the next lateral.
+                let next_lateral = lateral - rb - r_iw_next;
+                let far_center = joint_next + nz * (next_lateral + rb + r_iw_next);
+                let shaft_mid = 0.5 * (c_center + far_center);
+                let (_, cos_shaft, _) = b.mounted_wheel(
+                    &format!("gear {gear} cosine shaft"),
+                    out_link,
+                    &world_from_out,
+                    shaft_mid,
+                    -es,
+                    (ec, -fg),
+                    shaft_mass(
+                        spec.part_kg * 3.0,
+                        (far_center - c_center).norm(),
+                        0.005,
+                        es,
+                    ),
+                );
+                let oc_collider = b.sphere(cos_shaft, c_center - shaft_mid, r_oc, group_c);
+                b.contacts.push(MechanismContact {
+                    name: format!("gear {gear}: ball – cosine wheel"),
+                    colliders: [ball_collider, oc_collider],
+                });
+                let far_collider =
+                    b.sphere(cos_shaft, far_center - shaft_mid, r_iw_next, Group::NONE);
+                upstream_input = Some((far_collider, r_iw_next));
+                input_chain *= r_iw / r_oc;
+                lateral = next_lateral;
+            }
+        }
+        let (input_mount, input_wheel, input_joint) =
+            first_input.unwrap_or((placement.base, placement.base, joints[0]));
+        let Builder {
+            bodies,
+            contacts,
+            springs,
+            ..
+        } = b;
+        Self {
+            spec,
+            links,
+            joints,
+            input_joint,
+            input_wheel,
+            input_mount,
+            balls,
+            bodies,
+            contacts,
+            gear_ratios,
+            stage_ratios,
+            delta_rad: delta,
+            base_from_k0: placement.base_from_k0,
+            last_angles: placement.joints_rad.clone(),
+            springs,
+        }
+    }
+
+    /// Sets the two arm motors: joint 1 rate u1 and the first input wheel's rate u2 (rad/s).
+    pub fn drive(&self, world: &mut PhysicsWorld, u1_rad_s: f64, u2_rad_s: f64) {
+        for (joint, rate) in [(self.joints[0], u1_rad_s), (self.input_joint, u2_rad_s)] {
+            if let Some(j) = world.impulse_joints.get_mut(joint, true) {
+                j.data.set_motor_velocity(
+                    JointAxis::AngX,
+                    rate as f32,
+                    self.spec.motor_gain_n_m_s as f32,
+                );
+            }
+        }
+    }
+
+    /// Joint angles θ_1..θ_n (rad), unwrapped against the previous reading.
+    pub fn joint_angles(&mut self, world: &PhysicsWorld, base: RigidBodyHandle) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.links.len());
+        let rot_of = |h: RigidBodyHandle| {
+            let q = world.bodies[h].rotation();
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                f64::from(q.w),
+                f64::from(q.x),
+                f64::from(q.y),
+                f64::from(q.z),
+            ))
+        };
+        let mut parent = rot_of(base) * self.base_from_k0.rotation;
+        for (i, h) in self.links.iter().enumerate() {
+            let child = rot_of(*h);
+            let rel = parent.inverse() * child;
+            // Rotation about the frame's z (n̂): the angle of rel·x in the xy plane.
+            let x = rel * Vector3::x();
+            let raw = x.y.atan2(x.x);
+            let prev = self.last_angles.get(i).copied().unwrap_or(0.0);
+            out.push(prev + dnmm_control::angle::wrap_to_pi(raw - prev));
+            parent = child;
+        }
+        self.last_angles.clone_from(&out);
+        out
+    }
+
+    /// Gap between the two spheres of each mechanism contact (m): negative is overlap.
+    #[must_use]
+    pub fn contact_gaps_m(&self, world: &PhysicsWorld) -> Vec<f64> {
+        self.contacts
+            .iter()
+            .map(|c| {
+                let [a, b] = c.colliders.map(|h| &world.colliders[h]);
+                let ra = a.shape().as_ball().map_or(0.0, |s| s.radius);
+                let rb = b.shape().as_ball().map_or(0.0, |s| s.radius);
+                f64::from((a.position().translation - b.position().translation).length() - ra - rb)
+            })
+            .collect()
+    }
+
+    /// Readings of every mechanism contact, in the order of [`Arm::contacts`].
+    #[must_use]
+    pub fn contact_readings(&self, world: &PhysicsWorld) -> Vec<ContactReading> {
+        self.contacts
+            .iter()
+            .map(|c| contact_reading(world, c.colliders[0], c.colliders[1]))
+            .collect()
+    }
+}

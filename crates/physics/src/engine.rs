@@ -1,0 +1,363 @@
+//! The physical engine: platform and arm in one Rapier world, behind [`dnmm_engine::Engine`].
+//!
+//! Sensing reads what a controller may see (pose of M, joint angles); diagnostics read what a
+//! researcher wants (contact forces and slips, gear ratio errors, roll and pitch). A guard
+//! stops the run when the state turns non-finite, a body speeds away or a mechanism contact
+//! sinks deeper than the bound.
+
+use crate::arm::{Arm, ArmPlacement, ArmSpec};
+use crate::parts::{SolverSettings, new_world};
+use crate::platform::{Platform, PlatformSpec};
+use dnmm_control::{ArmMount, Command, PlatformPose, Sensors};
+use dnmm_engine::{Engine, EngineError};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+/// Bounds beyond which a run is reported as diverged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Guard {
+    /// Largest body speed (m/s).
+    pub max_speed_m_s: f64,
+    /// Largest spin of any body (rad/s).
+    pub max_spin_rad_s: f64,
+    /// Deepest allowed overlap of a mechanism contact (m).
+    pub max_penetration_m: f64,
+}
+
+impl Default for Guard {
+    fn default() -> Self {
+        Self {
+            max_speed_m_s: 50.0,
+            max_spin_rad_s: 5_000.0,
+            max_penetration_m: 0.005,
+        }
+    }
+}
+
+/// Everything the physical scene is built from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhysicalSpec {
+    /// Gravity (m/s², downwards).
+    pub gravity_m_s2: f64,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// The platform.
+    pub platform: PlatformSpec,
+    /// The arm.
+    pub arm: ArmSpec,
+    /// Where the arm sits on the platform.
+    pub mount: ArmMount,
+    /// Divergence bounds.
+    pub guard: Guard,
+}
+
+/// The robot in Rapier.
+pub struct PhysicalEngine {
+    /// The world (public for inspection and viewers).
+    pub world: PhysicsWorld,
+    /// The platform's parts.
+    pub platform: Platform,
+    /// The arm's parts.
+    pub arm: Arm,
+    spec: PhysicalSpec,
+    t_s: f64,
+    sensors: Sensors,
+    u2_rad_s: f64,
+    last_joint_rates: Vec<f64>,
+    diagnostic_names: Vec<String>,
+}
+
+/// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at the
+/// mount point (the chassis origin is M at wheel-axle height).
+#[must_use]
+pub fn chassis_from_k0(mount: &ArmMount, wheel_radius_m: f64) -> Isometry3<f64> {
+    let rot = UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
+        Vector3::x(),
+        Vector3::z(),
+        -Vector3::y(),
+    ]));
+    Isometry3::from_parts(
+        Translation3::new(mount.forward_m, 0.0, mount.height_m - wheel_radius_m),
+        rot,
+    )
+}
+
+fn snake(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    out.trim_matches('_').to_owned()
+}
+
+impl PhysicalEngine {
+    /// Builds the scene with M at `pose` and the arm at `joints_rad`.
+    #[must_use]
+    pub fn new(spec: PhysicalSpec, pose: PlatformPose, joints_rad: &[f64]) -> Self {
+        let mut world = new_world(&spec.solver, [0.0, 0.0, -spec.gravity_m_s2]);
+        let platform = Platform::build(
+            &mut world,
+            spec.platform,
+            pose.x_m,
+            pose.y_m,
+            pose.theta_rad,
+        );
+        let placement = ArmPlacement {
+            base: platform.chassis,
+            base_from_k0: chassis_from_k0(&spec.mount, spec.platform.wheel_radius_m),
+            joints_rad: joints_rad.to_vec(),
+        };
+        let arm = Arm::build(&mut world, spec.arm.clone(), &placement);
+        // Mass properties are otherwise only filled in at the first step.
+        let PhysicsWorld {
+            bodies, colliders, ..
+        } = &mut world;
+        for (_, body) in bodies.iter_mut() {
+            body.recompute_mass_properties_from_colliders(colliders);
+        }
+        let mut diagnostic_names = vec![
+            "roll".to_owned(),
+            "pitch".to_owned(),
+            "lateral_slip".to_owned(),
+        ];
+        for side in ["left", "right"] {
+            diagnostic_names.push(format!("wheel_{side}_force"));
+            diagnostic_names.push(format!("wheel_{side}_slip"));
+        }
+        for c in &arm.contacts {
+            diagnostic_names.push(format!("{}_force", snake(&c.name)));
+            diagnostic_names.push(format!("{}_slip", snake(&c.name)));
+        }
+        for g in 0..arm.gear_ratios.len() {
+            diagnostic_names.push(format!("gear{}_ratio_error", g + 1));
+        }
+        let n = joints_rad.len();
+        let sensors = Sensors {
+            platform: pose,
+            joints_rad: joints_rad.to_vec(),
+        };
+        Self {
+            world,
+            platform,
+            arm,
+            spec,
+            t_s: 0.0,
+            sensors,
+            u2_rad_s: 0.0,
+            last_joint_rates: vec![0.0; n],
+            diagnostic_names,
+        }
+    }
+
+    /// Gear ratios a_2..a_n that the geometry gives.
+    #[must_use]
+    pub fn gear_ratios(&self) -> &[f64] {
+        &self.arm.gear_ratios
+    }
+
+    /// The spec the scene was built from.
+    #[must_use]
+    pub fn spec(&self) -> &PhysicalSpec {
+        &self.spec
+    }
+
+    /// Every body with a name: ground, platform, arm.
+    #[must_use]
+    pub fn named_bodies(&self) -> Vec<(RigidBodyHandle, String)> {
+        let p = &self.platform;
+        let mut out = vec![
+            (p.ground, "ground".to_owned()),
+            (p.chassis, "chassis".to_owned()),
+        ];
+        out.extend(
+            p.wheels
+                .iter()
+                .zip(["left wheel", "right wheel"])
+                .map(|(h, n)| (*h, n.to_owned())),
+        );
+        out.extend(
+            p.casters
+                .iter()
+                .zip(["front caster", "rear caster"])
+                .map(|(h, n)| (*h, n.to_owned())),
+        );
+        out.extend(self.arm.bodies.iter().map(|b| (b.handle, b.name.clone())));
+        out
+    }
+
+    /// The name of a body.
+    #[must_use]
+    pub fn body_name(&self, h: RigidBodyHandle) -> String {
+        self.named_bodies()
+            .into_iter()
+            .find(|(b, _)| *b == h)
+            .map_or_else(|| format!("{h:?}"), |(_, n)| n)
+    }
+
+    /// Joints that are driven by a motor: (description, joint handle). Read from the scene, so a
+    /// stray motor anywhere shows up here.
+    #[must_use]
+    pub fn actuators(&self) -> Vec<String> {
+        let name_of = |h: RigidBodyHandle| self.body_name(h);
+        let mut out = Vec::new();
+        for (_, joint) in self.world.impulse_joints.iter() {
+            for axis in [
+                JointAxis::AngX,
+                JointAxis::AngY,
+                JointAxis::AngZ,
+                JointAxis::LinX,
+                JointAxis::LinY,
+                JointAxis::LinZ,
+            ] {
+                if let Some(m) = joint.data.motor(axis) {
+                    // A spring has a position target and stiffness but no velocity target; a
+                    // motor drives a velocity.
+                    let is_spring = m.stiffness > 0.0 && m.target_vel == 0.0;
+                    if !is_spring {
+                        out.push(format!(
+                            "{} → {} ({axis:?} velocity motor)",
+                            name_of(joint.body1()),
+                            name_of(joint.body2())
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn read_sensors(&mut self) {
+        let [x, y, th] = self
+            .platform
+            .pose(&self.world, self.sensors.platform.theta_rad);
+        self.sensors.platform = PlatformPose {
+            x_m: x,
+            y_m: y,
+            theta_rad: th,
+        };
+        let prev = self.sensors.joints_rad.clone();
+        self.sensors.joints_rad = self.arm.joint_angles(&self.world, self.platform.chassis);
+        let dt = f64::from(self.world.integration_parameters.dt);
+        for (r, (q, p)) in self
+            .last_joint_rates
+            .iter_mut()
+            .zip(self.sensors.joints_rad.iter().zip(&prev))
+        {
+            *r = (q - p) / dt;
+        }
+    }
+
+    fn check(&self) -> Result<(), EngineError> {
+        let g = &self.spec.guard;
+        for (_, body) in self.world.bodies.iter() {
+            let (v, w) = (body.linvel(), body.angvel());
+            let p = body.translation();
+            if !(v.is_finite() && w.is_finite() && p.is_finite()) {
+                return Err(EngineError::Diverged {
+                    t_s: self.t_s,
+                    what: "a body's state became NaN or infinite".to_owned(),
+                });
+            }
+            if f64::from(v.length()) > g.max_speed_m_s {
+                return Err(EngineError::Diverged {
+                    t_s: self.t_s,
+                    what: format!(
+                        "a body moves at {:.1} m/s (bound {} m/s)",
+                        v.length(),
+                        g.max_speed_m_s
+                    ),
+                });
+            }
+            if f64::from(w.length()) > g.max_spin_rad_s {
+                return Err(EngineError::Diverged {
+                    t_s: self.t_s,
+                    what: format!(
+                        "a body spins at {:.1} rad/s (bound {} rad/s)",
+                        w.length(),
+                        g.max_spin_rad_s
+                    ),
+                });
+            }
+        }
+        for (c, gap) in self
+            .arm
+            .contacts
+            .iter()
+            .zip(self.arm.contact_gaps_m(&self.world))
+        {
+            if -gap > g.max_penetration_m {
+                return Err(EngineError::Diverged {
+                    t_s: self.t_s,
+                    what: format!(
+                        "{}: overlap {:.2e} m (bound {} m)",
+                        c.name, -gap, g.max_penetration_m
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Engine for PhysicalEngine {
+    fn name(&self) -> &str {
+        "physical"
+    }
+    fn n_joints(&self) -> usize {
+        self.arm.links.len()
+    }
+    fn time_s(&self) -> f64 {
+        self.t_s
+    }
+    fn sense(&self, out: &mut Sensors) {
+        out.platform = self.sensors.platform;
+        out.joints_rad.clone_from(&self.sensors.joints_rad);
+    }
+    fn actuate(&mut self, command: &Command) {
+        self.platform.drive(
+            &mut self.world,
+            command.platform.v_m_s,
+            command.platform.omega_rad_s,
+        );
+        self.arm
+            .drive(&mut self.world, command.arm.u1_rad_s, command.arm.u2_rad_s);
+        self.u2_rad_s = command.arm.u2_rad_s;
+    }
+    fn step(&mut self, dt_s: f64) -> Result<(), EngineError> {
+        let h = f64::from(self.world.integration_parameters.dt);
+        let steps = (dt_s / h).round().max(1.0) as u64;
+        for _ in 0..steps {
+            self.world.step();
+            self.t_s += h;
+            self.read_sensors();
+            self.check()?;
+        }
+        Ok(())
+    }
+    fn diagnostic_names(&self) -> Vec<String> {
+        self.diagnostic_names.clone()
+    }
+    fn diagnostics(&self, out: &mut Vec<f64>) {
+        out.clear();
+        let (roll, pitch) = self.platform.roll_pitch_rad(&self.world);
+        out.extend([roll, pitch, self.platform.lateral_speed_m_s(&self.world)]);
+        for c in self.platform.wheel_contacts(&self.world) {
+            out.extend([c.normal_force_n, c.slip_m_s]);
+        }
+        for c in self.arm.contact_readings(&self.world) {
+            out.extend([c.normal_force_n, c.slip_m_s]);
+        }
+        // Ratio error of gear i: measured θ̇_{i+1} minus a_{i+1} sin θ_i Π cos θ_j · u2 (rad/s).
+        let q = &self.sensors.joints_rad;
+        let mut cos_prod = 1.0;
+        for (i, a) in self.arm.gear_ratios.iter().enumerate() {
+            let predicted = a * q[i].sin() * cos_prod * self.u2_rad_s;
+            out.push(self.last_joint_rates[i + 1] - predicted);
+            cos_prod *= q[i].cos();
+        }
+    }
+}

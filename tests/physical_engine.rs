@@ -1,0 +1,189 @@
+//! The physical engine behind the command line: exactly four actuators read from the scene
+//! (two platform wheels, joint 1, the first gear's input wheel; every other joint passive and
+//! every spring a constant target), bit-identical reruns, the inventory a user can inspect,
+//! the divergence guard keeping what was written, and bad `[physical]` values rejected with
+//! the file, field and value.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
+
+fn dnmm(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn the_scene_has_exactly_four_actuators() {
+    let out = dnmm(&["inspect", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "bodies",
+        "joints",
+        "actuators",
+        "springs",
+        "gear_ratios",
+        "contacts",
+        "colliders",
+    ] {
+        assert!(doc.get(key).is_some(), "inventory lacks `{key}`");
+    }
+    let actuators = doc["actuators"].as_array().unwrap();
+    assert_eq!(actuators.len(), 4, "{actuators:?}");
+    let text = serde_json::to_string(actuators).unwrap();
+    for part in ["left wheel", "right wheel", "link 1", "gear 1 input wheel"] {
+        assert!(text.contains(part), "{text}");
+    }
+    let ratios: Vec<f64> = doc["gear_ratios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(ratios.len(), 2);
+    assert!(
+        ratios.iter().all(|a| *a > 0.0),
+        "a_i > 0 from the geometry: {ratios:?}"
+    );
+    // A 4-link arm has one more gear, and still four actuators.
+    let out = dnmm(&[
+        "inspect",
+        "--json",
+        "--set",
+        "arm.link_lengths_m=[0.5, 0.5, 0.4, 0.2]",
+        "--set",
+        "arm.gear_ratios=[1.0, 1.0, 1.0]",
+        "--set",
+        "arm.initial_joints_rad=[0.3, 0.5, -0.5, 0.2]",
+        "--set",
+        "arm.path.center_m=[0.9, 0.6]",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["actuators"].as_array().unwrap().len(), 4);
+    assert_eq!(doc["gear_ratios"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn physical_runs_are_bit_identical_and_write_the_csv_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str| {
+        let path = dir.path().join(name);
+        let out = dnmm(&[
+            "run",
+            "--engine",
+            "both",
+            "--headless",
+            "--duration",
+            "1",
+            "--csv",
+            path.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        std::fs::read(path).unwrap()
+    };
+    let (a, b) = (run("a.csv"), run("b.csv"));
+    assert!(a == b, "two runs of the same scenario differ");
+    let text = String::from_utf8(a).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..21], "engine,t,x,y,theta,l,theta_err,s,q1,q2,q3,ee_x,ee_z,l_m,theta_m_err,s_m,u1,u2,v,omega,det_k".split(',').collect::<Vec<_>>().as_slice());
+    for extra in [
+        "roll",
+        "pitch",
+        "lateral_slip",
+        "wheel_left_force",
+        "gear_1_ball_input_wheel_force",
+        "gear1_ratio_error",
+    ] {
+        assert!(
+            header.contains(&extra),
+            "missing diagnostic column {extra}: {header:?}"
+        );
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * 1001);
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert_eq!(rows.iter().filter(|r| r[0] == "physical").count(), 1001);
+    // The ideal engine has no physical diagnostics: its extra cells are empty.
+    let ideal = rows.iter().find(|r| r[0] == "ideal").unwrap();
+    assert!(ideal[21..].iter().all(|c| c.is_empty()));
+    let physical = rows.iter().find(|r| r[0] == "physical").unwrap();
+    assert!(physical[21..].iter().all(|c| c.parse::<f64>().is_ok()));
+}
+
+#[test]
+fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("guard.csv");
+    // The platform starts at 1 m/s towards the line: a 0.5 m/s speed bound trips the guard.
+    let out = dnmm(&[
+        "run",
+        "--engine",
+        "physical",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--set",
+        "physical.guard.max_speed_m_s=0.5",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("diverged"), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows = text.lines().count() - 1;
+    assert!((2..60_001).contains(&rows), "{rows} rows kept");
+}
+
+#[test]
+fn bad_physical_values_are_rejected() {
+    let cases: [(&str, &[&str]); 4] = [
+        (
+            "physical.arm.ball_radius_m=0",
+            &["physical.arm.ball_radius_m", "0"],
+        ),
+        (
+            "physical.arm.gear_preload_n=-5",
+            &["physical.arm.gear_preload_n", "-5"],
+        ),
+        (
+            "physical.arm.cosine_radius_m=0.4",
+            &["physical.arm.cosine_radius_m", "cannot reach"],
+        ),
+        (
+            "physical.solver.dt_s=0.0007",
+            &["physical.solver.dt_s", "whole number"],
+        ),
+    ];
+    for (set, fragments) in cases {
+        for cmd in [
+            &["run", "--engine", "physical", "--set", set][..],
+            &["inspect", "--set", set][..],
+        ] {
+            let out = dnmm(cmd);
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{cmd:?}: {err}");
+            assert!(!err.contains("panicked"), "{err}");
+            for f in fragments {
+                assert!(err.contains(f), "{cmd:?}: `{f}` missing in {err}");
+            }
+        }
+    }
+    let out = dnmm(&[
+        "run",
+        "--set",
+        "physical.arm.wheel_count=3",
+        "--engine",
+        "physical",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("wheel_count"));
+}
