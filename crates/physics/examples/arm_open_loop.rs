@@ -43,6 +43,7 @@ fn main() {
             joints_rad: q0.to_vec(),
         },
     );
+    arm.assemble(&mut world, dnmm_physics::engine::ASSEMBLY_STEPS);
     let geometry = ArmGeometry::new(links, arm.gear_ratios.clone()).unwrap();
     let u = |t: f64| {
         if constant {
@@ -84,6 +85,9 @@ fn main() {
         let phys = arm.joint_angles(&world, base);
         for i in 0..3 {
             sq[i] += (phys[i] - ideal[i]).powi(2);
+        }
+        if args.get(4).is_some() && k % 500 == 499 {
+            println!("t {:.1}: θ phys {:?} ideal {:?}", (k + 1) as f64 * dt, phys.iter().map(|v| (v * 1e3).round() / 1e3).collect::<Vec<_>>(), ideal.map(|v| (v * 1e3).round() / 1e3));
         }
     }
     let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());

@@ -89,15 +89,15 @@ impl ArmSpec {
             cosine_radius_m: 0.01,
             shaft_near_radius_m: 0.02,
             shaft_far_radius_m: 0.01,
-            joint_sphere_radius_m: 0.02,
-            gear_preload_n: 20.0,
-            drive_preload_n: 20.0,
+            joint_sphere_radius_m: 0.05,
+            gear_preload_n: 40.0,
+            drive_preload_n: 80.0,
             spring_n_m: 2_000.0,
             friction: 1.0,
             part_kg: 0.2,
             mount_kg: 0.5,
             motor_gain_n_m_s: 50.0,
-            motor_max_torque_n_m: 20.0,
+            motor_max_torque_n_m: 50.0,
         }
     }
 }
@@ -701,6 +701,28 @@ impl Arm {
             base_from_k0: placement.base_from_k0,
             last_angles: placement.joints_rad.clone(),
             springs,
+        }
+    }
+
+    /// Assembly: with the passive joints clamped (fixed joints, not motors) and the two arm
+    /// motors at rest, steps the world until the preload springs have pressed every wheel into
+    /// its partner, then removes the clamps. Without it the springs' first push kicks the
+    /// passive joints by tenths of a radian at t = 0. Run before the simulation clock starts.
+    pub fn assemble(&self, world: &mut PhysicsWorld, steps: usize) {
+        self.drive(world, 0.0, 0.0);
+        let mut clamps = Vec::new();
+        for pair in self.links.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let pa = *world.bodies[a].position();
+            let pb = *world.bodies[b].position();
+            let rel = pa.inverse() * pb;
+            clamps.push(world.insert_impulse_joint(a, b, FixedJointBuilder::new().local_frame1(rel).local_frame2(Pose::IDENTITY).contacts_enabled(false)));
+        }
+        for _ in 0..steps {
+            world.step();
+        }
+        for c in clamps {
+            world.impulse_joints.remove(c, true);
         }
     }
 

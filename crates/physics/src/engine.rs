@@ -13,6 +13,10 @@ use dnmm_engine::{Engine, EngineError};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
+/// Physics steps of the assembly phase (preloads settle with the passive joints clamped) that
+/// precedes t = 0.
+pub const ASSEMBLY_STEPS: usize = 300;
+
 /// Bounds beyond which a run is reported as diverged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Guard {
@@ -112,6 +116,7 @@ impl PhysicalEngine {
             joints_rad: joints_rad.to_vec(),
         };
         let arm = Arm::build(&mut world, spec.arm.clone(), &placement);
+        arm.assemble(&mut world, ASSEMBLY_STEPS);
         // Mass properties are otherwise only filled in at the first step.
         let PhysicsWorld {
             bodies, colliders, ..
