@@ -87,7 +87,14 @@ fn main() {
             sq[i] += (phys[i] - ideal[i]).powi(2);
         }
         if args.get(4).is_some() && k % 500 == 499 {
-            println!("t {:.1}: θ phys {:?} ideal {:?}", (k + 1) as f64 * dt, phys.iter().map(|v| (v * 1e3).round() / 1e3).collect::<Vec<_>>(), ideal.map(|v| (v * 1e3).round() / 1e3));
+            println!(
+                "t {:.1}: θ phys {:?} ideal {:?}",
+                (k + 1) as f64 * dt,
+                phys.iter()
+                    .map(|v| (v * 1e3).round() / 1e3)
+                    .collect::<Vec<_>>(),
+                ideal.map(|v| (v * 1e3).round() / 1e3)
+            );
         }
     }
     let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());

@@ -716,7 +716,16 @@ impl Arm {
             let pa = *world.bodies[a].position();
             let pb = *world.bodies[b].position();
             let rel = pa.inverse() * pb;
-            clamps.push(world.insert_impulse_joint(a, b, FixedJointBuilder::new().local_frame1(rel).local_frame2(Pose::IDENTITY).contacts_enabled(false)));
+            clamps.push(
+                world.insert_impulse_joint(
+                    a,
+                    b,
+                    FixedJointBuilder::new()
+                        .local_frame1(rel)
+                        .local_frame2(Pose::IDENTITY)
+                        .contacts_enabled(false),
+                ),
+            );
         }
         for _ in 0..steps {
             world.step();
