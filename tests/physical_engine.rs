@@ -126,7 +126,8 @@ fn physical_runs_are_bit_identical_and_write_the_csv_contract() {
 fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("guard.csv");
-    // The platform starts at 1 m/s towards the line: a 0.5 m/s speed bound trips the guard.
+    // Parts of the arm swing faster than 2 m/s while the platform turns onto its path: a 2 m/s
+    // speed bound trips the guard after some rows have been written.
     let out = dnmm(&[
         "run",
         "--engine",
@@ -134,7 +135,7 @@ fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
         "--csv",
         csv.to_str().unwrap(),
         "--set",
-        "physical.guard.max_speed_m_s=0.5",
+        "physical.guard.max_speed_m_s=2",
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(stderr(&out).contains("diverged"), "{}", stderr(&out));
