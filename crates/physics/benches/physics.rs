@@ -1,0 +1,66 @@
+//! Cost of one physics step of the whole robot (platform, 3-link arm, two ball gears: 26 bodies,
+//! 13 rolling contacts) at a few solver settings, with all four actuators driven.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dnmm_control::{ArmInput, ArmMount, Command, PlatformPose, PlatformVelocity};
+use dnmm_engine::Engine;
+use dnmm_physics::arm::ArmSpec;
+use dnmm_physics::engine::{Guard, PhysicalEngine, PhysicalSpec};
+use dnmm_physics::parts::SolverSettings;
+use dnmm_physics::platform::PlatformSpec;
+
+fn robot(solver: SolverSettings) -> PhysicalEngine {
+    let spec = PhysicalSpec {
+        gravity_m_s2: 9.81,
+        solver,
+        platform: PlatformSpec::default(),
+        arm: ArmSpec::for_links(vec![0.65, 0.65, 0.2]),
+        mount: ArmMount {
+            forward_m: 0.0,
+            height_m: 0.3,
+        },
+        guard: Guard {
+            max_speed_m_s: 1e6,
+            max_spin_rad_s: 1e9,
+            max_penetration_m: 1.0,
+        },
+    };
+    let mut engine = PhysicalEngine::new(spec, PlatformPose::default(), &[0.3, 0.6732, -1.047]);
+    engine.actuate(&Command {
+        platform: PlatformVelocity {
+            v_m_s: 1.0,
+            omega_rad_s: 0.3,
+        },
+        arm: ArmInput {
+            u1_rad_s: 0.3,
+            u2_rad_s: 1.0,
+        },
+    });
+    engine
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("robot-step");
+    group.sample_size(30);
+    for (label, dt, substeps, pgs) in [
+        ("dt1ms-8sub-2pgs", 1e-3, 8, 2),
+        ("dt1ms-4sub-2pgs", 1e-3, 4, 2),
+        ("dt2ms-8sub-2pgs", 2e-3, 8, 2),
+        ("dt1ms-8sub-8pgs", 1e-3, 8, 8),
+    ] {
+        let settings = SolverSettings {
+            dt_s: dt,
+            substeps,
+            pgs_iterations: pgs,
+            ..SolverSettings::default()
+        };
+        let mut engine = robot(settings);
+        group.bench_function(label, |b| b.iter(|| engine.step(dt)));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
