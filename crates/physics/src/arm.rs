@@ -155,6 +155,9 @@ pub struct Arm {
     pub springs: Vec<(String, f64)>,
 }
 
+/// The spin axis of a wheel's cylindrical joint (see `Builder::mounted_wheel`).
+const INPUT_SPIN_AXIS: JointAxis = JointAxis::AngY;
+
 fn rot_about_z(angle: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle)
 }
@@ -312,7 +315,11 @@ impl Builder<'_> {
         mount
     }
 
-    /// A wheel spinning about `axis_link` on a [`Builder::spring_mount`].
+    /// A wheel spinning about `axis_link` at `center_link` (link frame), held by one
+    /// cylindrical joint to the link: free spin about its axis and free travel along the
+    /// spring direction, where a constant-target spring pushes it with `spring.1` newtons
+    /// along `spring.0`. One joint and no mount body: every extra body in a chain of stiff
+    /// constraints costs the solver accuracy. The spin is the joint's `AngY` axis.
     #[allow(clippy::too_many_arguments)]
     fn mounted_wheel(
         &mut self,
@@ -324,15 +331,42 @@ impl Builder<'_> {
         spring: (Vector3<f64>, f64),
         mass: MassProperties,
     ) -> (RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle) {
-        let mount = self.spring_mount(name, link, world_from_link, center_link, spring.0, spring.1);
+        let spin = axis_link.normalize();
+        let along = spring.0.normalize();
+        // The travel must be normal to the spin axis; push harder along it so the component
+        // along the requested direction is the requested force.
+        let travel = (along - spin * along.dot(&spin)).normalize();
+        let force_n = spring.1 / travel.dot(&along).max(0.2);
+        let basis = UnitQuaternion::from_matrix(&nalgebra::Matrix3::from_columns(&[
+            travel,
+            spin,
+            travel.cross(&spin),
+        ]));
+        let k = self.spec.spring_n_m as f32;
+        let damping = 2.0 * (k * 0.03).sqrt();
         let pose = world_from_link * Translation3::from(center_link);
         let wheel = self.body(name.to_owned(), &pose, mass);
-        let j = self.joint(
-            mount,
-            wheel,
-            RevoluteJointBuilder::new(to_rapier(axis_link.normalize())).contacts_enabled(false),
-        );
-        (mount, wheel, j)
+        let joint = GenericJointBuilder::new(
+            JointAxesMask::LIN_Y
+                | JointAxesMask::LIN_Z
+                | JointAxesMask::ANG_X
+                | JointAxesMask::ANG_Z,
+        )
+        .local_frame1(pose_of(&Isometry3::from_parts(
+            Translation3::from(center_link),
+            basis,
+        )))
+        .local_frame2(pose_of(&Isometry3::from_parts(
+            Translation3::identity(),
+            basis,
+        )))
+        .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+        .motor_position(JointAxis::LinX, force_n as f32 / k, k, damping)
+        .limits(JointAxis::LinX, [-0.05, 0.05])
+        .contacts_enabled(false);
+        let j = self.joint(link, wheel, joint);
+        self.springs.push((format!("{name} spring"), force_n.abs()));
+        (link, wheel, j)
     }
 }
 
@@ -520,9 +554,9 @@ impl Arm {
                 let c = b.sphere(wheel, Vector3::zeros(), r_iw, group_in);
                 if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
                     j.data
-                        .set_motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                        .set_motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s as f32)
-                        .set_motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m as f32);
+                        .set_motor_model(INPUT_SPIN_AXIS, MotorModel::ForceBased)
+                        .set_motor_velocity(INPUT_SPIN_AXIS, 0.0, spec.motor_gain_n_m_s as f32)
+                        .set_motor_max_force(INPUT_SPIN_AXIS, spec.motor_max_torque_n_m as f32);
                 }
                 first_input = Some((mount, wheel, joint));
                 c
@@ -737,13 +771,13 @@ impl Arm {
 
     /// Sets the two arm motors: joint 1 rate u1 and the first input wheel's rate u2 (rad/s).
     pub fn drive(&self, world: &mut PhysicsWorld, u1_rad_s: f64, u2_rad_s: f64) {
-        for (joint, rate) in [(self.joints[0], u1_rad_s), (self.input_joint, u2_rad_s)] {
+        for (joint, axis, rate) in [
+            (self.joints[0], JointAxis::AngX, u1_rad_s),
+            (self.input_joint, INPUT_SPIN_AXIS, u2_rad_s),
+        ] {
             if let Some(j) = world.impulse_joints.get_mut(joint, true) {
-                j.data.set_motor_velocity(
-                    JointAxis::AngX,
-                    rate as f32,
-                    self.spec.motor_gain_n_m_s as f32,
-                );
+                j.data
+                    .set_motor_velocity(axis, rate as f32, self.spec.motor_gain_n_m_s as f32);
             }
         }
     }

@@ -28,7 +28,7 @@ impl Default for SolverSettings {
             dt_s: 1e-3,
             substeps: 8,
             length_unit_m: 0.01,
-            pgs_iterations: 2,
+            pgs_iterations: 8,
             contact_hz: 1000.0,
         }
     }
