@@ -67,21 +67,30 @@ enum EngineChoice {
 }
 
 #[derive(Debug, Clone, clap::Args)]
-struct RunArgs {
+pub struct RunArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
     /// Engine(s) to run.
     #[arg(long, value_enum, default_value_t = EngineChoice::Ideal)]
     engine: EngineChoice,
-    /// Stream to no viewer (runs are headless until the viewer is built in).
-    #[arg(long)]
-    headless: bool,
+    /// Stream to no viewer and record nothing (CSV only, if asked).
+    #[arg(long, conflicts_with_all = ["save", "connect"])]
+    pub(crate) headless: bool,
+    /// Record the run to this Rerun file (.rrd) instead of streaming it live.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub(crate) save: Option<PathBuf>,
+    /// Stream to the Rerun viewer at this gRPC URL, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL", conflicts_with = "save")]
+    pub(crate) connect: Option<String>,
+    /// Log one control tick in this many to the viewer (the CSV gets every tick).
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(crate) log_every: u64,
     /// Write one CSV row per control tick to this file.
     #[arg(long, value_name = "OUT.csv")]
     csv: Option<PathBuf>,
     /// Print only errors and warnings.
     #[arg(long, short)]
-    quiet: bool,
+    pub(crate) quiet: bool,
 }
 
 /// An error with the exit code it deserves.
@@ -95,7 +104,7 @@ const EXIT_INPUT: u8 = 2;
 /// Exit code for a run that stopped early or could not write its output.
 const EXIT_RUNTIME: u8 = 1;
 
-fn input(error: impl Into<anyhow::Error>) -> Failure {
+pub(crate) fn input(error: impl Into<anyhow::Error>) -> Failure {
     Failure {
         code: EXIT_INPUT,
         error: error.into(),
@@ -117,8 +126,11 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
                 overrides: Vec::new(),
                 duration: None,
             },
-            engine: EngineChoice::Ideal,
-            headless: true,
+            engine: EngineChoice::Both,
+            headless: false,
+            save: None,
+            connect: None,
+            log_every: 10,
             csv: None,
             quiet: false,
         }),
@@ -309,10 +321,14 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         None => None,
     };
     let mut null = NullSink;
+    let mut viewer = crate::stream::open(args, &name, &scenario, &built)?;
     let mut sinks = FanOut::new();
     match csv.as_mut() {
         Some(c) => sinks.push(c),
         None => sinks.push(&mut null),
+    }
+    if let Some(v) = viewer.as_mut() {
+        sinks.push(&mut v.sink);
     }
     let options = RunOptions {
         duration_s: scenario.simulation.duration_s,
@@ -329,6 +345,11 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let report = result
         .context("the run could not write its output")
         .map_err(runtime)?;
+    // Dropping the stream (after the sinks above are done with it) completes a recording.
+    let destination = viewer.take().map(|v| v.destination);
+    if let (Some(d), false) = (&destination, args.quiet) {
+        println!("viewer data went to {d}");
+    }
     if !args.quiet {
         print!(
             "{}",

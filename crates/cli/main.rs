@@ -6,6 +6,7 @@
 
 mod cli;
 mod report;
+mod stream;
 
 use clap::Parser;
 use std::process::ExitCode;

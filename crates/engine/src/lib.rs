@@ -41,6 +41,55 @@ pub enum EngineError {
     },
 }
 
+/// A shape to draw, centred on its visual's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere (balls, sphere wheels).
+    Sphere {
+        /// Radius (m).
+        radius_m: f64,
+    },
+    /// A box.
+    Cuboid {
+        /// Half extents along the frame's axes (m).
+        half_extents_m: [f64; 3],
+    },
+    /// A capsule along the frame's x axis.
+    Capsule {
+        /// Radius (m).
+        radius_m: f64,
+        /// Half length of the straight part (m).
+        half_length_m: f64,
+    },
+}
+
+/// One thing an engine can show: a named shape whose pose the engine reports every tick.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualBody {
+    /// Entity path below the engine's root, e.g. `platform/left_wheel`.
+    pub path: String,
+    /// Its shape.
+    pub shape: Shape,
+}
+
+/// A rigid pose in the world: translation and unit quaternion (x, y, z, w).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose3 {
+    /// Translation (m).
+    pub translation_m: [f64; 3],
+    /// Rotation as a unit quaternion (x, y, z, w).
+    pub rotation_xyzw: [f64; 4],
+}
+
+impl Default for Pose3 {
+    fn default() -> Self {
+        Self {
+            translation_m: [0.0; 3],
+            rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+        }
+    }
+}
+
 /// A plant the controller can drive: the ideal model or the physical scene.
 pub trait Engine {
     /// Short name, used as the CSV `engine` column (`ideal`, `physical`).
@@ -83,6 +132,14 @@ pub trait Engine {
     fn diagnostics(&self, out: &mut Vec<f64>) {
         out.clear();
     }
+    /// What the engine can draw (asked once, before the first tick).
+    fn visual_bodies(&self) -> Vec<VisualBody> {
+        Vec::new()
+    }
+    /// World poses of [`Engine::visual_bodies`], in their order.
+    fn visual_poses(&self, out: &mut Vec<Pose3>) {
+        out.clear();
+    }
 }
 
 /// One logged control tick of one engine.
@@ -102,10 +159,12 @@ pub struct Tick<'a> {
     pub output: &'a ControlOutput,
     /// The engine's diagnostics at this tick.
     pub diagnostics: &'a [f64],
+    /// World poses of the engine's visual bodies (empty unless a sink asked for them).
+    pub poses: &'a [Pose3],
 }
 
 /// Description of an engine taking part in a run, given to sinks before the first tick.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct EngineInfo {
     /// Engine name.
     pub name: String,
@@ -113,6 +172,8 @@ pub struct EngineInfo {
     pub n_joints: usize,
     /// Diagnostic column names.
     pub diagnostic_names: Vec<String>,
+    /// What it can draw.
+    pub visual_bodies: Vec<VisualBody>,
 }
 
 /// Error of a sink (a CSV file, a recording).
@@ -143,6 +204,10 @@ pub trait TickSink {
     /// # Errors
     /// The sink could not flush.
     fn finish(&mut self) -> Result<(), SinkError>;
+    /// Whether the sink draws the engines' bodies (the runner then collects their poses).
+    fn wants_poses(&self) -> bool {
+        false
+    }
 }
 
 /// A sink that keeps nothing (for benchmarks and runs that only want the report).
@@ -185,6 +250,9 @@ impl TickSink for FanOut<'_> {
     }
     fn record(&mut self, tick: &Tick<'_>) -> Result<(), SinkError> {
         self.sinks.iter_mut().try_for_each(|s| s.record(tick))
+    }
+    fn wants_poses(&self) -> bool {
+        self.sinks.iter().any(|s| s.wants_poses())
     }
     fn finish(&mut self) -> Result<(), SinkError> {
         // Flush every sink even if one fails; report the first failure.

@@ -1,6 +1,6 @@
 //! The closed-loop runner: the same controller drives every engine, in lockstep, tick by tick.
 
-use crate::{Engine, EngineError, EngineInfo, SinkError, Tick, TickSink};
+use crate::{Engine, EngineError, EngineInfo, Pose3, SinkError, Tick, TickSink};
 use dnmm_control::{ControlOutput, Controller, ControllerState, PlatformPose, Sensors};
 
 /// Timing of a run.
@@ -227,6 +227,7 @@ struct Lane<'e> {
     sensors: Sensors,
     state: ControllerState,
     diagnostics: Vec<f64>,
+    poses: Vec<Pose3>,
     report: EngineReport,
     active: bool,
 }
@@ -253,12 +254,18 @@ pub fn run(
             });
         }
     }
+    let sink_wants_poses = sink.wants_poses();
     let infos: Vec<EngineInfo> = engines
         .iter()
         .map(|e| EngineInfo {
             name: e.name().to_owned(),
             n_joints: e.n_joints(),
             diagnostic_names: e.diagnostic_names(),
+            visual_bodies: if sink_wants_poses {
+                e.visual_bodies()
+            } else {
+                Vec::new()
+            },
         })
         .collect();
     let mut lanes: Vec<Lane<'_>> = engines
@@ -273,6 +280,7 @@ pub fn run(
                 sensors,
                 state,
                 diagnostics: Vec::new(),
+                poses: Vec::new(),
                 report,
                 active: true,
             }
@@ -295,6 +303,7 @@ fn drive(
     sink: &mut dyn TickSink,
 ) -> Result<(), RunError> {
     sink.begin(infos)?;
+    let wants_poses = sink.wants_poses();
     let periods = options.periods();
     let dt = options.control_period_s;
     for k in 0..=periods {
@@ -308,6 +317,9 @@ fn drive(
             lane.engine.sense(&mut lane.sensors);
             let out = controller.evaluate(&lane.sensors, &lane.state);
             lane.engine.diagnostics(&mut lane.diagnostics);
+            if wants_poses {
+                lane.engine.visual_poses(&mut lane.poses);
+            }
             sink.record(&Tick {
                 engine: lane.engine.name(),
                 engine_index: index,
@@ -316,6 +328,7 @@ fn drive(
                 sensors: &lane.sensors,
                 output: &out,
                 diagnostics: &lane.diagnostics,
+                poses: &lane.poses,
             })?;
             lane.report.observe(t_s, lane.sensors.platform, &out);
             if let Some(stop) = stop_reason(t_s, &out) {

@@ -13,8 +13,9 @@
 
 mod integrate;
 
-use dnmm_control::{ArmGeometry, Command, PlatformPose, Sensors};
-use dnmm_engine::{Engine, EngineError};
+use dnmm_control::{ArmGeometry, ArmMount, Command, PlatformPose, Sensors};
+use dnmm_engine::{Engine, EngineError, Pose3, Shape, VisualBody};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 /// How the ideal engine integrates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,6 +58,36 @@ pub enum IdealError {
     },
 }
 
+/// Dimensions used to draw the ideal robot (the same as the physical one's, so the two overlay).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VisualGeometry {
+    /// Chassis half extents (m).
+    pub chassis_half_m: [f64; 3],
+    /// Drive wheel radius (m): the chassis origin M is at this height.
+    pub wheel_radius_m: f64,
+    /// Distance between the drive wheels (m).
+    pub wheel_separation_m: f64,
+    /// Where the arm sits on the platform.
+    pub mount: ArmMount,
+    /// Radius of the gear balls drawn at the joints (m).
+    pub ball_radius_m: f64,
+}
+
+impl Default for VisualGeometry {
+    fn default() -> Self {
+        Self {
+            chassis_half_m: [0.3, 0.2, 0.06],
+            wheel_radius_m: 0.1,
+            wheel_separation_m: 0.5,
+            mount: ArmMount {
+                forward_m: 0.0,
+                height_m: 0.3,
+            },
+            ball_radius_m: 0.02,
+        }
+    }
+}
+
 /// The paper's kinematic model of the platform and arm. State: (x, y, θ, θ_1..θ_n).
 #[derive(Clone, Debug)]
 pub struct IdealEngine {
@@ -69,6 +100,9 @@ pub struct IdealEngine {
     /// Step size carried between control periods in continuous mode (s).
     next_step_s: f64,
     sensors: Sensors,
+    visual: VisualGeometry,
+    /// Drive wheel angles (rad), integrated for drawing only.
+    wheel_angles_rad: [f64; 2],
 }
 
 impl IdealEngine {
@@ -124,7 +158,24 @@ impl IdealEngine {
                 platform: pose,
                 joints_rad: joints_rad.to_vec(),
             },
+            visual: VisualGeometry::default(),
+            wheel_angles_rad: [0.0; 2],
         })
+    }
+
+    /// Draws the robot with these dimensions.
+    #[must_use]
+    pub fn with_visuals(mut self, visual: VisualGeometry) -> Self {
+        self.visual = visual;
+        self
+    }
+
+    fn turn_wheels(&mut self, dt_s: f64) {
+        let half_b = 0.5 * self.visual.wheel_separation_m;
+        let p = self.command.platform;
+        for (angle, side) in self.wheel_angles_rad.iter_mut().zip([-1.0, 1.0]) {
+            *angle += (p.v_m_s + side * p.omega_rad_s * half_b) / self.visual.wheel_radius_m * dt_s;
+        }
     }
 
     /// The integration mode.
@@ -177,7 +228,95 @@ fn kinematics(arm: &ArmGeometry, state: &[f64], cmd: &Command, out: &mut [f64]) 
     arm.joint_rates(&state[3..], cmd.arm, &mut out[3..]);
 }
 
+fn pose3(iso: &Isometry3<f64>) -> Pose3 {
+    let q = iso.rotation;
+    Pose3 {
+        translation_m: iso.translation.vector.into(),
+        rotation_xyzw: [q.i, q.j, q.k, q.w],
+    }
+}
+
 impl Engine for IdealEngine {
+    fn visual_bodies(&self) -> Vec<VisualBody> {
+        let v = &self.visual;
+        let mut out = vec![VisualBody {
+            path: "platform/chassis".into(),
+            shape: Shape::Cuboid {
+                half_extents_m: v.chassis_half_m,
+            },
+        }];
+        for side in ["left", "right"] {
+            out.push(VisualBody {
+                path: format!("platform/{side}_wheel"),
+                shape: Shape::Sphere {
+                    radius_m: v.wheel_radius_m,
+                },
+            });
+        }
+        for (i, l) in self.arm.link_lengths_m().iter().enumerate() {
+            out.push(VisualBody {
+                path: format!("arm/link_{}", i + 1),
+                shape: Shape::Capsule {
+                    radius_m: 0.012,
+                    half_length_m: 0.5 * l,
+                },
+            });
+        }
+        for i in 1..self.arm.n_joints() {
+            out.push(VisualBody {
+                path: format!("arm/gear_{i}_ball"),
+                shape: Shape::Sphere {
+                    radius_m: v.ball_radius_m,
+                },
+            });
+        }
+        out
+    }
+
+    fn visual_poses(&self, out: &mut Vec<Pose3>) {
+        out.clear();
+        let v = &self.visual;
+        let (x, y, theta) = (self.state[0], self.state[1], self.state[2]);
+        let chassis = Isometry3::from_parts(
+            Translation3::new(x, y, v.wheel_radius_m),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
+        );
+        out.push(pose3(&chassis));
+        let half_b = 0.5 * v.wheel_separation_m;
+        for (side, angle) in [
+            (1.0, self.wheel_angles_rad[0]),
+            (-1.0, self.wheel_angles_rad[1]),
+        ] {
+            let wheel = chassis
+                * Isometry3::from_parts(
+                    Translation3::new(0.0, side * half_b, 0.0),
+                    UnitQuaternion::from_axis_angle(&Vector3::y_axis(), angle),
+                );
+            out.push(pose3(&wheel));
+        }
+        // K_0: x forward, y up, z = −Y of the chassis; the chassis origin is at axle height.
+        let k0 = chassis
+            * Isometry3::from_parts(
+                Translation3::new(v.mount.forward_m, 0.0, v.mount.height_m - v.wheel_radius_m),
+                UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
+                    Vector3::x(),
+                    Vector3::z(),
+                    -Vector3::y(),
+                ])),
+            );
+        let mut frame = k0;
+        let mut joints = Vec::with_capacity(self.arm.n_joints());
+        for (l, th) in self.arm.link_lengths_m().iter().zip(&self.state[3..]) {
+            frame *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *th);
+            joints.push(frame);
+            out.push(pose3(&(frame * Translation3::new(0.5 * l, 0.0, 0.0))));
+            frame *= Translation3::new(*l, 0.0, 0.0);
+        }
+        for j in joints.iter().take(self.arm.n_joints() - 1) {
+            out.push(pose3(j));
+        }
+    }
+
     fn name(&self) -> &str {
         "ideal"
     }
@@ -210,6 +349,7 @@ impl Engine for IdealEngine {
                 .rk4(&mut self.state, h, |y, dy| kinematics(arm, y, &cmd, dy));
         }
         self.t_s += dt_s;
+        self.turn_wheels(dt_s);
         self.check_finite()
     }
     fn advance(
@@ -243,6 +383,7 @@ impl Engine for IdealEngine {
                 self.next_step_s = h_next;
                 self.t_s = t0 + dt_s;
                 self.command = *command;
+                self.turn_wheels(dt_s);
                 self.check_finite()
             }
             Err(what) => Err(EngineError::Integrator { t_s: t0, what }),

@@ -9,7 +9,7 @@ use crate::arm::{Arm, ArmPlacement, ArmSpec};
 use crate::parts::{SolverSettings, new_world};
 use crate::platform::{Platform, PlatformSpec};
 use dnmm_control::{ArmMount, Command, PlatformPose, Sensors};
-use dnmm_engine::{Engine, EngineError};
+use dnmm_engine::{Engine, EngineError, Pose3, Shape, VisualBody};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
@@ -69,6 +69,8 @@ pub struct PhysicalEngine {
     u2_rad_s: f64,
     last_joint_rates: Vec<f64>,
     diagnostic_names: Vec<String>,
+    /// What is drawn: body, offset in the body, and the visual's description.
+    visuals: Vec<(RigidBodyHandle, Pose, VisualBody)>,
 }
 
 /// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at the
@@ -141,11 +143,19 @@ impl PhysicalEngine {
             diagnostic_names.push(format!("gear{}_ratio_error", g + 1));
         }
         let n = joints_rad.len();
+        // After assembly: what the sensors read now is the state at t = 0.
+        let mut arm = arm;
+        let [x, y, th] = platform.pose(&world, pose.theta_rad);
+        let joints = arm.joint_angles(&world, platform.chassis);
         let sensors = Sensors {
-            platform: pose,
-            joints_rad: joints_rad.to_vec(),
+            platform: PlatformPose {
+                x_m: x,
+                y_m: y,
+                theta_rad: th,
+            },
+            joints_rad: joints,
         };
-        Self {
+        let mut engine = Self {
             world,
             platform,
             arm,
@@ -155,7 +165,80 @@ impl PhysicalEngine {
             u2_rad_s: 0.0,
             last_joint_rates: vec![0.0; n],
             diagnostic_names,
+            visuals: Vec::new(),
+        };
+        engine.visuals = engine.build_visuals();
+        engine
+    }
+
+    fn build_visuals(&self) -> Vec<(RigidBodyHandle, Pose, VisualBody)> {
+        let mut out = Vec::new();
+        let [lx, ly, lz] = self.spec.platform.chassis_size_m;
+        out.push((
+            self.platform.chassis,
+            Pose::IDENTITY,
+            VisualBody {
+                path: "platform/chassis".into(),
+                shape: Shape::Cuboid {
+                    half_extents_m: [0.5 * lx, 0.5 * ly, 0.5 * lz],
+                },
+            },
+        ));
+        for (i, (link, l)) in self
+            .arm
+            .links
+            .iter()
+            .zip(&self.spec.arm.link_lengths_m)
+            .enumerate()
+        {
+            out.push((
+                *link,
+                Pose::from_translation(Vector::new(0.5 * *l as f32, 0.0, 0.0)),
+                VisualBody {
+                    path: format!("arm/link_{}", i + 1),
+                    shape: Shape::Capsule {
+                        radius_m: 0.012,
+                        half_length_m: 0.5 * l,
+                    },
+                },
+            ));
         }
+        let names = self.named_bodies();
+        let mut counts = std::collections::HashMap::new();
+        for (_, c) in self.world.colliders.iter() {
+            let Some(parent) = c.parent() else { continue };
+            if parent == self.platform.ground {
+                continue;
+            }
+            let Some(ball) = c.shape().as_ball() else {
+                continue;
+            };
+            let name = names
+                .iter()
+                .find(|(h, _)| *h == parent)
+                .map_or("part", |(_, n)| n.as_str());
+            let prefix = if self.platform.wheels.contains(&parent)
+                || self.platform.casters.contains(&parent)
+            {
+                "platform"
+            } else {
+                "arm"
+            };
+            let k = counts.entry(parent).or_insert(0);
+            *k += 1;
+            let path = format!("{prefix}/{}_{k}", name.replace([' ', '–'], "_"));
+            out.push((
+                parent,
+                *c.position_wrt_parent().unwrap_or(&Pose::IDENTITY),
+                VisualBody {
+                    path,
+                    shape: Shape::Sphere {
+                        radius_m: f64::from(ball.radius),
+                    },
+                },
+            ));
+        }
+        out
     }
 
     /// Gear ratios a_2..a_n that the geometry gives.
@@ -345,6 +428,29 @@ impl Engine for PhysicalEngine {
     }
     fn diagnostic_names(&self) -> Vec<String> {
         self.diagnostic_names.clone()
+    }
+    fn visual_bodies(&self) -> Vec<VisualBody> {
+        self.visuals.iter().map(|(_, _, v)| v.clone()).collect()
+    }
+    fn visual_poses(&self, out: &mut Vec<Pose3>) {
+        out.clear();
+        for (body, offset, _) in &self.visuals {
+            let p = *self.world.bodies[*body].position() * *offset;
+            let q = p.rotation;
+            out.push(Pose3 {
+                translation_m: [
+                    f64::from(p.translation.x),
+                    f64::from(p.translation.y),
+                    f64::from(p.translation.z),
+                ],
+                rotation_xyzw: [
+                    f64::from(q.x),
+                    f64::from(q.y),
+                    f64::from(q.z),
+                    f64::from(q.w),
+                ],
+            });
+        }
     }
     fn diagnostics(&self, out: &mut Vec<f64>) {
         out.clear();

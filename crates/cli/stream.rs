@@ -1,0 +1,143 @@
+//! Where the viewer stream goes, decided before anything is sent: a file (`--save`), a viewer
+//! at a URL (`--connect`, checked to answer), a viewer already listening on the default port,
+//! a native viewer spawned when one is installed and a display exists, or nowhere (said so).
+//! A stream that would silently drop data is never opened.
+
+use crate::cli::{Failure, RunArgs, input};
+use dnmm_scenario::{Built, Scenario};
+use dnmm_viz::{RerunSink, SceneInfo};
+use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use std::time::Duration;
+
+/// An open viewer stream and where it goes.
+pub struct Viewer {
+    /// The sink the runner feeds.
+    pub sink: RerunSink,
+    /// Where the data goes, for the user.
+    pub destination: String,
+}
+
+/// Rerun's default gRPC port.
+const DEFAULT_PORT: u16 = 9876;
+
+fn answers(addr: &SocketAddr) -> bool {
+    TcpStream::connect_timeout(addr, Duration::from_millis(300)).is_ok()
+}
+
+/// host:port of a `rerun+http://host:port/proxy` or `http://host:port` URL.
+fn socket_of(url: &str) -> Option<SocketAddr> {
+    let rest = url.split("://").nth(1).unwrap_or(url);
+    let host_port = rest.split('/').next()?;
+    let with_port = if host_port.contains(':') {
+        host_port.to_owned()
+    } else {
+        format!("{host_port}:{DEFAULT_PORT}")
+    };
+    with_port.to_socket_addrs().ok()?.next()
+}
+
+fn on_path(program: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(program).is_file()))
+}
+
+fn has_display() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
+}
+
+fn scene_info(args: &RunArgs, scenario: &Scenario, built: &Built) -> SceneInfo {
+    let c = &built.controller;
+    let sample = |path: &dyn dnmm_control::Path, from: f64, to: f64| -> Vec<[f64; 2]> {
+        (0..=400)
+            .map(|i| path.point_m(from + (to - from) * f64::from(i) / 400.0))
+            .map(|p| [p.x, p.y])
+            .collect()
+    };
+    let travel = scenario.platform.controller.v_m_s.abs() * scenario.simulation.duration_s;
+    let pp = c.platform_path();
+    let s0 = pp.project_global(built.initial_pose.position_m()).s_m;
+    let (from, to) = if pp.is_closed() {
+        (0.0, pp.length_m())
+    } else {
+        (s0 - 2.0, s0 + travel + 2.0)
+    };
+    let ap = c.arm_path();
+    let arm_to = if ap.length_m().is_finite() {
+        ap.length_m()
+    } else {
+        2.0
+    };
+    SceneInfo {
+        platform_path_m: sample(pp, from, to),
+        arm_path_m: sample(ap, 0.0, arm_to),
+        mount: built.mount,
+        axle_height_m: scenario.physical.platform.wheel_radius_m,
+        log_every: args.log_every,
+    }
+}
+
+/// Opens the stream the flags and the machine allow, or none.
+pub fn open(
+    args: &RunArgs,
+    name: &str,
+    scenario: &Scenario,
+    built: &Built,
+) -> Result<Option<Viewer>, Failure> {
+    if args.headless {
+        return Ok(None);
+    }
+    let builder = || {
+        rerun::RecordingStreamBuilder::new("dnmm")
+            .recording_name(name)
+            .with_blueprint(dnmm_viz::blueprint())
+    };
+    let (rec, destination) = if let Some(path) = &args.save {
+        let rec = builder()
+            .save(path)
+            .map_err(|e| input(anyhow::anyhow!("--save {}: {e}", path.display())))?;
+        (rec, format!("recording {}", path.display()))
+    } else if let Some(url) = &args.connect {
+        let Some(addr) = socket_of(url) else {
+            return Err(input(anyhow::anyhow!(
+                "--connect {url}: not a host:port URL"
+            )));
+        };
+        if !answers(&addr) {
+            return Err(input(anyhow::anyhow!(
+                "--connect {url}: no Rerun viewer answers at {addr}"
+            )));
+        }
+        let rec = builder()
+            .connect_grpc_opts(url.clone())
+            .map_err(|e| input(anyhow::anyhow!("--connect {url}: {e}")))?;
+        (rec, format!("the viewer at {url}"))
+    } else if answers(&SocketAddr::from(([127, 0, 0, 1], DEFAULT_PORT))) {
+        let rec = builder().connect_grpc().map_err(|e| {
+            input(anyhow::anyhow!(
+                "connecting to the viewer on port {DEFAULT_PORT}: {e}"
+            ))
+        })?;
+        (rec, format!("the viewer listening on port {DEFAULT_PORT}"))
+    } else if on_path("rerun") && has_display() {
+        let rec = builder()
+            .spawn()
+            .map_err(|e| input(anyhow::anyhow!("spawning the Rerun viewer: {e}")))?;
+        (rec, "a new Rerun viewer window".to_owned())
+    } else {
+        if !args.quiet {
+            eprintln!(
+                "no Rerun viewer found (none listening on port {DEFAULT_PORT}, no `rerun` with a display): running headless; record with --save FILE.rrd and open it with `rerun FILE.rrd`"
+            );
+        }
+        return Ok(None);
+    };
+    if !args.quiet {
+        println!("streaming to {destination}");
+    }
+    Ok(Some(Viewer {
+        sink: RerunSink::new(rec, scene_info(args, scenario, built)),
+        destination,
+    }))
+}
