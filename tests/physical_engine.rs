@@ -10,9 +10,19 @@ use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
 
+/// Runs the binary; `run` without a stream destination gets `--headless`, since with no viewer
+/// around it would otherwise serve the web viewer and wait to be interrupted.
 fn dnmm(args: &[&str]) -> Output {
+    let mut args = args.to_vec();
+    if args.first() == Some(&"run")
+        && !args
+            .iter()
+            .any(|a| matches!(*a, "--headless" | "--save" | "--connect"))
+    {
+        args.insert(1, "--headless");
+    }
     Command::new(BIN)
-        .args(args)
+        .args(&args)
         .output()
         .expect("the binary runs")
 }

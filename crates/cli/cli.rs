@@ -82,6 +82,12 @@ pub struct RunArgs {
     /// Stream to the Rerun viewer at this gRPC URL, e.g. rerun+http://127.0.0.1:9876/proxy.
     #[arg(long, value_name = "URL", conflicts_with = "save")]
     pub(crate) connect: Option<String>,
+    /// Port of the bundled web viewer, used when no other viewer is available.
+    #[arg(long, value_name = "PORT", default_value_t = 9090)]
+    pub(crate) web_port: u16,
+    /// Port on which the recording is served to the web viewer.
+    #[arg(long, value_name = "PORT", default_value_t = 9876)]
+    pub(crate) grpc_port: u16,
     /// Log one control tick in this many to the viewer (the CSV gets every tick).
     #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     pub(crate) log_every: u64,
@@ -130,6 +136,8 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
             headless: false,
             save: None,
             connect: None,
+            web_port: 9090,
+            grpc_port: 9876,
             log_every: 10,
             csv: None,
             quiet: false,
@@ -330,6 +338,8 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     if let Some(v) = viewer.as_mut() {
         sinks.push(&mut v.sink);
     }
+    let mut progress = crate::progress::Progress::new(scenario.simulation.duration_s, args.quiet);
+    sinks.push(&mut progress);
     let options = RunOptions {
         duration_s: scenario.simulation.duration_s,
         control_period_s: scenario.simulation.control_period_s,
@@ -345,10 +355,9 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let report = result
         .context("the run could not write its output")
         .map_err(runtime)?;
-    // Dropping the stream (after the sinks above are done with it) completes a recording.
-    let destination = viewer.take().map(|v| v.destination);
-    if let (Some(d), false) = (&destination, args.quiet) {
-        println!("viewer data went to {d}");
+    let viewer = viewer.take();
+    if let (Some(v), false) = (&viewer, args.quiet) {
+        println!("viewer data went to {}", v.destination);
     }
     if !args.quiet {
         print!(
@@ -368,12 +377,15 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         .iter()
         .filter_map(|e| e.stop.as_ref().map(|s| format!("{}: {s}", e.name)))
         .collect();
+    for s in &stopped {
+        eprintln!("stopped early: {s}");
+    }
+    if let Some(v) = viewer {
+        v.keep_serving();
+    }
     if stopped.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {
-        for s in &stopped {
-            eprintln!("stopped early: {s}");
-        }
         Ok(ExitCode::from(EXIT_RUNTIME))
     }
 }

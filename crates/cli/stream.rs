@@ -1,6 +1,7 @@
 //! Where the viewer stream goes, decided before anything is sent: a file (`--save`), a viewer
 //! at a URL (`--connect`, checked to answer), a viewer already listening on the default port,
-//! a native viewer spawned when one is installed and a display exists, or nowhere (said so).
+//! a native viewer spawned when one is installed and a display exists, else the bundled web
+//! viewer served on localhost (its URL printed, kept serving after the run until interrupted).
 //! A stream that would silently drop data is never opened.
 
 use crate::cli::{Failure, RunArgs, input};
@@ -15,6 +16,25 @@ pub struct Viewer {
     pub sink: RerunSink,
     /// Where the data goes, for the user.
     pub destination: String,
+    /// The web viewer server, when the stream goes to it: it must outlive the run (Rerun does
+    /// not export its type; dropping it stops the server).
+    pub web: Option<Box<dyn std::any::Any>>,
+}
+
+impl Viewer {
+    /// After the run: a web viewer keeps serving until the process is interrupted, so the
+    /// user can still look; every other destination is complete once the stream is dropped.
+    pub fn keep_serving(self) {
+        if self.web.is_some() {
+            println!(
+                "the web viewer keeps serving at {} — press Ctrl-C to stop",
+                self.destination
+            );
+            loop {
+                std::thread::park();
+            }
+        }
+    }
 }
 
 /// Rerun's default gRPC port.
@@ -126,12 +146,7 @@ pub fn open(
             .map_err(|e| input(anyhow::anyhow!("spawning the Rerun viewer: {e}")))?;
         (rec, "a new Rerun viewer window".to_owned())
     } else {
-        if !args.quiet {
-            eprintln!(
-                "no Rerun viewer found (none listening on port {DEFAULT_PORT}, no `rerun` with a display): running headless; record with --save FILE.rrd and open it with `rerun FILE.rrd`"
-            );
-        }
-        return Ok(None);
+        return serve_web(args, builder(), scenario, built);
     };
     if !args.quiet {
         println!("streaming to {destination}");
@@ -139,5 +154,47 @@ pub fn open(
     Ok(Some(Viewer {
         sink: RerunSink::new(rec, scene_info(args, scenario, built)),
         destination,
+        web: None,
+    }))
+}
+
+/// Serves the recording over gRPC on localhost and the bundled web viewer beside it.
+fn serve_web(
+    args: &RunArgs,
+    builder: rerun::RecordingStreamBuilder,
+    scenario: &Scenario,
+    built: &Built,
+) -> Result<Option<Viewer>, Failure> {
+    let grpc_port = args.grpc_port;
+    let rec = builder
+        .serve_grpc_opts("127.0.0.1", grpc_port, rerun::ServerOptions::default())
+        .map_err(|e| {
+            input(anyhow::anyhow!(
+                "serving the recording on port {grpc_port}: {e}"
+            ))
+        })?;
+    let config = rerun::web_viewer::WebViewerConfig {
+        bind_ip: "127.0.0.1".to_owned(),
+        web_port: args.web_port.into(),
+        connect_to: vec![format!("rerun+http://127.0.0.1:{grpc_port}/proxy")],
+        open_browser: false,
+        ..Default::default()
+    };
+    let web = rerun::serve_web_viewer(config).map_err(|e| {
+        input(anyhow::anyhow!(
+            "--web-port {}: cannot serve the web viewer: {e}",
+            args.web_port
+        ))
+    })?;
+    let url = format!(
+        "{}?url=rerun%2Bhttp://127.0.0.1:{grpc_port}/proxy",
+        web.server_url()
+    );
+    // The URL goes to stdout even with --quiet: without it the stream is useless.
+    println!("no native viewer here: open {url} in a browser (web viewer on localhost)");
+    Ok(Some(Viewer {
+        sink: RerunSink::new(rec, scene_info(args, scenario, built)),
+        destination: url,
+        web: Some(Box::new(web)),
     }))
 }
