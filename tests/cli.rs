@@ -6,35 +6,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
+mod common;
+
+use common::{BIN, dnmm, stderr};
 
 fn asset(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("assets/scenarios")
         .join(name)
-}
-
-/// Runs the binary; `run` without a stream destination gets `--headless`, since with no viewer
-/// around it would otherwise serve the web viewer and wait to be interrupted.
-fn dnmm(args: &[&str]) -> Output {
-    let mut args = args.to_vec();
-    if args.first() == Some(&"run")
-        && !args
-            .iter()
-            .any(|a| matches!(*a, "--headless" | "--save" | "--connect"))
-    {
-        args.insert(1, "--headless");
-    }
-    Command::new(BIN)
-        .args(&args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 const HEADER_3: &str =

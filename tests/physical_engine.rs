@@ -6,30 +6,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use std::process::{Command, Output};
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
-
-/// Runs the binary; `run` without a stream destination gets `--headless`, since with no viewer
-/// around it would otherwise serve the web viewer and wait to be interrupted.
-fn dnmm(args: &[&str]) -> Output {
-    let mut args = args.to_vec();
-    if args.first() == Some(&"run")
-        && !args
-            .iter()
-            .any(|a| matches!(*a, "--headless" | "--save" | "--connect"))
-    {
-        args.insert(1, "--headless");
-    }
-    Command::new(BIN)
-        .args(&args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{dnmm, stderr};
 
 #[test]
 fn the_scene_has_exactly_four_actuators() {
