@@ -273,6 +273,38 @@ impl Builder<'_> {
         )
     }
 
+    /// A joint from `link` to `child` at `center_link` whose frame is `basis`: `locked` axes are
+    /// fixed, and along the frame's x a constant-target spring pushes with `force_n` (its rest
+    /// position lies past the touching position), travel limited to ±`travel_m`.
+    #[allow(clippy::too_many_arguments)]
+    fn spring_joint(
+        &mut self,
+        link: RigidBodyHandle,
+        child: RigidBodyHandle,
+        center_link: Vector3<f64>,
+        basis: UnitQuaternion<f64>,
+        locked: JointAxesMask,
+        force_n: f64,
+        travel_m: f32,
+    ) -> ImpulseJointHandle {
+        let k = self.spec.spring_n_m as f32;
+        let damping = 2.0 * (k * 0.03).sqrt();
+        let joint = GenericJointBuilder::new(locked)
+            .local_frame1(pose_of(&Isometry3::from_parts(
+                Translation3::from(center_link),
+                basis,
+            )))
+            .local_frame2(pose_of(&Isometry3::from_parts(
+                Translation3::identity(),
+                basis,
+            )))
+            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .motor_position(JointAxis::LinX, force_n as f32 / k, k, damping)
+            .limits(JointAxis::LinX, [-travel_m, travel_m])
+            .contacts_enabled(false);
+        self.joint(link, child, joint)
+    }
+
     /// A mount at `center_link` (link frame) that slides only along `dir_link`, where a
     /// constant-target spring pushes it with `force_n` (N, signed along `dir_link`).
     fn spring_mount(
@@ -290,27 +322,19 @@ impl Builder<'_> {
             &pose,
             part_mass(self.spec.mount_kg, 0.03),
         );
-        let k = self.spec.spring_n_m as f32;
-        let damping = 2.0 * (k * 0.03).sqrt();
         let basis = UnitQuaternion::rotation_between(&Vector3::x(), &dir_link.normalize())
             .unwrap_or_else(|| {
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
             });
-        // Constant target: the spring's rest position lies past the touching position.
-        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-            .local_frame1(pose_of(&Isometry3::from_parts(
-                Translation3::from(center_link),
-                basis,
-            )))
-            .local_frame2(pose_of(&Isometry3::from_parts(
-                Translation3::identity(),
-                basis,
-            )))
-            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinX, force_n as f32 / k, k, damping)
-            .limits(JointAxis::LinX, [-0.01, 0.01])
-            .contacts_enabled(false);
-        self.joint(link, mount, joint);
+        self.spring_joint(
+            link,
+            mount,
+            center_link,
+            basis,
+            JointAxesMask::LOCKED_PRISMATIC_AXES,
+            force_n,
+            0.01,
+        );
         self.springs.push((format!("{name} mount"), force_n.abs()));
         mount
     }
@@ -342,29 +366,13 @@ impl Builder<'_> {
             spin,
             travel.cross(&spin),
         ]));
-        let k = self.spec.spring_n_m as f32;
-        let damping = 2.0 * (k * 0.03).sqrt();
         let pose = world_from_link * Translation3::from(center_link);
         let wheel = self.body(name.to_owned(), &pose, mass);
-        let joint = GenericJointBuilder::new(
-            JointAxesMask::LIN_Y
-                | JointAxesMask::LIN_Z
-                | JointAxesMask::ANG_X
-                | JointAxesMask::ANG_Z,
-        )
-        .local_frame1(pose_of(&Isometry3::from_parts(
-            Translation3::from(center_link),
-            basis,
-        )))
-        .local_frame2(pose_of(&Isometry3::from_parts(
-            Translation3::identity(),
-            basis,
-        )))
-        .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-        .motor_position(JointAxis::LinX, force_n as f32 / k, k, damping)
-        .limits(JointAxis::LinX, [-0.05, 0.05])
-        .contacts_enabled(false);
-        let j = self.joint(link, wheel, joint);
+        let locked = JointAxesMask::LIN_Y
+            | JointAxesMask::LIN_Z
+            | JointAxesMask::ANG_X
+            | JointAxesMask::ANG_Z;
+        let j = self.spring_joint(link, wheel, center_link, basis, locked, force_n, 0.05);
         self.springs.push((format!("{name} spring"), force_n.abs()));
         (link, wheel, j)
     }

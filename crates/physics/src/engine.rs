@@ -327,16 +327,16 @@ impl PhysicalEngine {
             y_m: y,
             theta_rad: th,
         };
-        let prev = self.sensors.joints_rad.clone();
-        self.sensors.joints_rad = self.arm.joint_angles(&self.world, self.platform.chassis);
+        let joints = self.arm.joint_angles(&self.world, self.platform.chassis);
         let dt = f64::from(self.world.integration_parameters.dt);
         for (r, (q, p)) in self
             .last_joint_rates
             .iter_mut()
-            .zip(self.sensors.joints_rad.iter().zip(&prev))
+            .zip(joints.iter().zip(&self.sensors.joints_rad))
         {
             *r = (q - p) / dt;
         }
+        self.sensors.joints_rad = joints;
     }
 
     fn check(&self) -> Result<(), EngineError> {
