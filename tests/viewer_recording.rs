@@ -1,7 +1,8 @@
 //! What the viewer receives, decoded from a recording the binary wrote with `--save`: the
-//! entity paths a user navigates exist for both engines, the platform's chassis transform
-//! follows the engine's pose at the sampled ticks (as the CSV reports it), and each scalar series
-//! has one value per logged tick equal to the CSV's value at that tick.
+//! entity paths a user navigates exist for both engines, the transforms of the platform's
+//! chassis and of every arm link follow the engine's state at the sampled ticks (as the CSV
+//! reports it: pose of M and joint angles, put through the arm's forward kinematics here), and
+//! each scalar series has one value per logged tick equal to the CSV's value at that tick.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -15,19 +16,24 @@ const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
 /// Per entity path: (time ns, values) of every row, and whether it was logged static.
 type Columns = BTreeMap<String, Vec<(i64, Vec<f64>)>>;
 
-fn decode(path: &std::path::Path) -> (BTreeMap<String, bool>, Columns, Columns) {
+fn decode(path: &std::path::Path) -> (BTreeMap<String, bool>, Columns, Columns, Columns) {
     let file = std::fs::File::open(path).unwrap();
-    let (mut entities, mut scalars, mut translations) =
-        (BTreeMap::new(), Columns::new(), Columns::new());
+    let (mut entities, mut scalars, mut translations, mut rotations) = (
+        BTreeMap::new(),
+        Columns::new(),
+        Columns::new(),
+        Columns::new(),
+    );
     for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
         let msg = msg.unwrap();
         let LogMsg::ArrowMsg(store, arrow) = &msg else {
             continue;
         };
+        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
         if store.kind() != rerun::external::re_log_types::StoreKind::Recording {
+            entities.insert(format!("blueprint:{}", chunk.entity_path()), true);
             continue;
         }
-        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
         let path = chunk.entity_path().to_string();
         entities.insert(path.clone(), chunk.is_static());
         let times: Vec<i64> = chunk
@@ -54,9 +60,40 @@ fn decode(path: &std::path::Path) -> (BTreeMap<String, bool>, Columns, Columns) 
                 .or_default()
                 .push((times.get(i).copied().unwrap_or(-1), v));
         }
+        let q_id = rerun::Transform3D::descriptor_quaternion().component;
+        for (i, row) in chunk.iter_slices::<[f32; 4]>(q_id).enumerate() {
+            let v: Vec<f64> = row
+                .iter()
+                .flat_map(|q| q.iter().map(|x| f64::from(*x)))
+                .collect();
+            rotations
+                .entry(path.clone())
+                .or_default()
+                .push((times.get(i).copied().unwrap_or(-1), v));
+        }
     }
-    (entities, scalars, translations)
+    (entities, scalars, translations, rotations)
 }
+
+/// v rotated by the unit quaternion q = (x, y, z, w).
+fn rotate(q: &[f64], v: [f64; 3]) -> [f64; 3] {
+    let (u, w) = ([q[0], q[1], q[2]], q[3]);
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let t = cross(u, v).map(|c| 2.0 * c);
+    let ut = cross(u, t);
+    [0, 1, 2].map(|i| v[i] + w * t[i] + ut[i])
+}
+
+/// The paper scenario's arm: link lengths (m) and the base [ahead of M, height] (m), as in
+/// `assets/scenarios/paper-orientation.toml`.
+const LINKS_M: [f64; 3] = [0.65, 0.65, 0.2];
+const MOUNT_M: [f64; 2] = [0.0, 0.3];
 
 #[test]
 fn a_saved_recording_matches_the_run() {
@@ -84,7 +121,7 @@ fn a_saved_recording_matches_the_run() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let (entities, scalars, translations) = decode(&rrd);
+    let (entities, scalars, translations, rotations) = decode(&rrd);
     for path in [
         "/world",
         "/world/ground",
@@ -95,6 +132,7 @@ fn a_saved_recording_matches_the_run() {
         "/world/physical/platform/chassis",
         "/world/physical/arm/link_3",
         "/world/physical/platform_trail",
+        "/world/physical/arm_base/reach",
         "/plots/platform/l/ideal",
         "/plots/arm/l_m/physical",
         "/plots/inputs/u2/ideal",
@@ -106,6 +144,11 @@ fn a_saved_recording_matches_the_run() {
             entities.keys().collect::<Vec<_>>()
         );
     }
+    // The layout's 3D camera follows the physical robot's arm (its reach circle).
+    let eye = entities
+        .keys()
+        .find(|k| k.starts_with("blueprint:/view/") && k.ends_with("/EyeControls3D"));
+    assert!(eye.is_some(), "the blueprint sets a 3D camera");
     // CSV rows by (engine, tick): the recording logs ticks 0, 10, 20, … (50 ticks: 0..=50).
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -157,6 +200,48 @@ fn a_saved_recording_matches_the_run() {
                 (tr[0] - x).abs() < 1e-3 && (tr[1] - y).abs() < 1e-3,
                 "{engine}: chassis at {tr:?}, M at ({x}, {y})"
             );
+        }
+        // Each link is drawn at its midpoint, its x axis along the link, from the engine's
+        // pose and joint angles. The physical robot's chassis tilts by up to a few tenths of a
+        // degree (its reported pose is planar), which moves the arm by millimetres.
+        let tol_m = if engine == "ideal" { 1e-4 } else { 1e-2 };
+        for (i, l) in LINKS_M.iter().enumerate() {
+            let path = format!("/world/{engine}/arm/link_{}", i + 1);
+            let (tr, rot) = (&translations[&path], &rotations[&path]);
+            assert_eq!(
+                tr.len(),
+                logged.len(),
+                "{path}: one transform per logged tick"
+            );
+            for (((_, p), (_, q)), row) in tr.iter().zip(rot).zip(&logged) {
+                let v = |c: &str| -> f64 { row[col(c)].parse().unwrap() };
+                let (x, y, heading) = (v("x"), v("y"), v("theta"));
+                let (mut ahead, mut up, mut angle) = (MOUNT_M[0], MOUNT_M[1], 0.0);
+                for (j, lj) in LINKS_M.iter().enumerate().take(i + 1) {
+                    angle += v(&format!("q{}", j + 1));
+                    let part = if j == i { 0.5 * lj } else { *lj };
+                    ahead += part * angle.cos();
+                    up += part * angle.sin();
+                }
+                let expected = [x + ahead * heading.cos(), y + ahead * heading.sin(), up];
+                let axis = rotate(q, [1.0, 0.0, 0.0]);
+                let along = [
+                    angle.cos() * heading.cos(),
+                    angle.cos() * heading.sin(),
+                    angle.sin(),
+                ];
+                let err = (0..3)
+                    .map(|k| (p[k] - expected[k]).abs())
+                    .fold(0.0, f64::max);
+                let dir = (0..3)
+                    .map(|k| (axis[k] - along[k]).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    err < tol_m && dir < 10.0 * tol_m / l,
+                    "{path} at t = {}: at {p:?} along {axis:?}, expected {expected:?} along {along:?}",
+                    v("t")
+                );
+            }
         }
     }
 }

@@ -281,6 +281,16 @@ fn ideal_mode(s: &Scenario) -> IdealMode {
     }
 }
 
+impl RunArgs {
+    /// The engine the viewer's camera follows: the physical robot when it runs.
+    pub(crate) fn followed_engine(&self) -> &'static str {
+        match self.engine {
+            EngineChoice::Ideal => "ideal",
+            EngineChoice::Physical | EngineChoice::Both => "physical",
+        }
+    }
+}
+
 fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let (name, mut scenario) = load_scenario(&args.scenario)?;
     let mut physical = match args.engine {
@@ -356,8 +366,16 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         .context("the run could not write its output")
         .map_err(runtime)?;
     let viewer = viewer.take();
-    if let (Some(v), false) = (&viewer, args.quiet) {
-        println!("viewer data went to {}", v.destination);
+    if let Some(v) = &viewer {
+        if let Some(lost) = v.sink.lost() {
+            eprintln!(
+                "warning: {} went away during the run ({lost}); the run went on and the CSV \
+                 is complete, but the viewer missed the rest",
+                v.destination
+            );
+        } else if !args.quiet {
+            println!("viewer data went to {}", v.destination);
+        }
     }
     if !args.quiet {
         print!(

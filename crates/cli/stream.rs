@@ -94,8 +94,15 @@ fn scene_info(args: &RunArgs, scenario: &Scenario, built: &Built) -> SceneInfo {
         arm_path_m: sample(ap, 0.0, arm_to),
         mount: built.mount,
         axle_height_m: scenario.physical.platform.wheel_radius_m,
+        arm_reach_m: scenario.arm.link_lengths_m.iter().sum(),
         log_every: args.log_every,
     }
+}
+
+/// The viewer layout, its camera following the physical robot when there is one.
+fn layout(rec: &rerun::RecordingStream, args: &RunArgs) -> Result<(), Failure> {
+    dnmm_viz::send_layout(rec, args.followed_engine())
+        .map_err(|e| input(anyhow::anyhow!("sending the viewer layout: {e}")))
 }
 
 /// Opens the stream the flags and the machine allow, or none.
@@ -108,11 +115,7 @@ pub fn open(
     if args.headless {
         return Ok(None);
     }
-    let builder = || {
-        rerun::RecordingStreamBuilder::new("dnmm")
-            .recording_name(name)
-            .with_blueprint(dnmm_viz::blueprint())
-    };
+    let builder = || rerun::RecordingStreamBuilder::new("dnmm").recording_name(name);
     let (rec, destination) = if let Some(path) = &args.save {
         let rec = builder()
             .save(path)
@@ -148,11 +151,17 @@ pub fn open(
     } else {
         return serve_web(args, builder(), scenario, built);
     };
+    layout(&rec, args)?;
     if !args.quiet {
         println!("streaming to {destination}");
     }
+    let sink = RerunSink::new(rec, scene_info(args, scenario, built));
     Ok(Some(Viewer {
-        sink: RerunSink::new(rec, scene_info(args, scenario, built)),
+        sink: if args.save.is_some() {
+            sink
+        } else {
+            sink.live()
+        },
         destination,
         web: None,
     }))
@@ -173,6 +182,7 @@ fn serve_web(
                 "serving the recording on port {grpc_port}: {e}"
             ))
         })?;
+    layout(&rec, args)?;
     let config = rerun::web_viewer::WebViewerConfig {
         bind_ip: "127.0.0.1".to_owned(),
         web_port: args.web_port.into(),
@@ -193,7 +203,7 @@ fn serve_web(
     // The URL goes to stdout even with --quiet: without it the stream is useless.
     println!("no native viewer here: open {url} in a browser (web viewer on localhost)");
     Ok(Some(Viewer {
-        sink: RerunSink::new(rec, scene_info(args, scenario, built)),
+        sink: RerunSink::new(rec, scene_info(args, scenario, built)).live(),
         destination: url,
         web: Some(Box::new(web)),
     }))

@@ -10,6 +10,7 @@
 use dnmm_control::ArmMount;
 use dnmm_engine::{EngineInfo, Pose3, Shape, SinkError, Tick, TickSink};
 use rerun::RecordingStream;
+use rerun::log::LogMsg;
 
 /// What the sink needs to know about the scene besides the ticks.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,6 +23,8 @@ pub struct SceneInfo {
     pub mount: ArmMount,
     /// Height of the platform reference point M above the ground (m): the axle height.
     pub axle_height_m: f64,
+    /// The arm's reach Σl_i (m): drawn as a circle in the arm plane, which the camera follows.
+    pub arm_reach_m: f64,
     /// Log one tick in this many (≥ 1).
     pub log_every: u64,
 }
@@ -39,6 +42,8 @@ pub struct RerunSink {
     scene: SceneInfo,
     engines: Vec<EngineInfo>,
     trails: Vec<[Vec<[f32; 3]>; 2]>,
+    live: bool,
+    lost: Option<String>,
 }
 
 fn color_of(engine: &str, alpha: u8) -> [u8; 4] {
@@ -68,7 +73,23 @@ impl RerunSink {
             scene,
             engines: Vec::new(),
             trails: Vec::new(),
+            live: false,
+            lost: None,
         }
+    }
+
+    /// Marks the stream as going to a live viewer: if the viewer goes away, the run goes on
+    /// (its CSV is still written) and [`Self::lost`] says what was lost, instead of failing.
+    #[must_use]
+    pub fn live(mut self) -> Self {
+        self.live = true;
+        self
+    }
+
+    /// Why the live viewer did not receive everything, when it went away during the run.
+    #[must_use]
+    pub fn lost(&self) -> Option<&str> {
+        self.lost.as_deref()
     }
 
     /// The recording (for tests that read a memory sink back).
@@ -98,6 +119,29 @@ impl RerunSink {
 
     fn log_static_scene(&self) -> Result<(), SinkError> {
         let err = |e| io("logging the scene", e);
+        // The ground covers the platform path with a margin of the arm's reach and more.
+        let margin = 2.0 + self.scene.arm_reach_m as f32;
+        let (lo, hi) = self.scene.platform_path_m.iter().fold(
+            ([f32::MAX; 2], [f32::MIN; 2]),
+            |(lo, hi), p| {
+                let p = [p[0] as f32, p[1] as f32];
+                (
+                    [lo[0].min(p[0]), lo[1].min(p[1])],
+                    [hi[0].max(p[0]), hi[1].max(p[1])],
+                )
+            },
+        );
+        let (centre, half) = if lo[0] <= hi[0] {
+            (
+                [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])],
+                [
+                    0.5 * (hi[0] - lo[0]) + margin,
+                    0.5 * (hi[1] - lo[1]) + margin,
+                ],
+            )
+        } else {
+            ([0.0; 2], [margin; 2])
+        };
         self.rec
             .log_static(WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
             .map_err(err)?;
@@ -105,8 +149,8 @@ impl RerunSink {
             .log_static(
                 format!("{WORLD}/ground"),
                 &rerun::Boxes3D::from_centers_and_half_sizes(
-                    [[0.0, 0.0, -0.005]],
-                    [[30.0, 30.0, 0.005]],
+                    [[centre[0], centre[1], -0.005]],
+                    [[half[0], half[1], 0.005]],
                 )
                 .with_colors([[70, 75, 80, 255]])
                 .with_fill_mode(rerun::FillMode::MajorWireframe),
@@ -141,6 +185,21 @@ impl RerunSink {
                     &rerun::LineStrips3D::new([arm])
                         .with_colors([[80, 220, 120, alpha]])
                         .with_radii([0.004]),
+                )
+                .map_err(err)?;
+            let reach = self.scene.arm_reach_m as f32;
+            let circle: Vec<[f32; 3]> = (0..=120)
+                .map(|i| {
+                    let a = std::f32::consts::TAU * i as f32 / 120.0;
+                    [reach * a.cos(), reach * a.sin(), 0.0]
+                })
+                .collect();
+            self.rec
+                .log_static(
+                    format!("{WORLD}/{}/arm_base/reach", e.name),
+                    &rerun::LineStrips3D::new([circle])
+                        .with_colors([[200, 200, 200, alpha / 3]])
+                        .with_radii([0.002]),
                 )
                 .map_err(err)?;
             for v in &e.visual_bodies {
@@ -286,9 +345,15 @@ impl TickSink for RerunSink {
     }
 
     fn finish(&mut self) -> Result<(), SinkError> {
-        self.rec
-            .flush_blocking()
-            .map_err(|e| io("flushing the recording", e))
+        match self.rec.flush_blocking() {
+            Ok(()) => Ok(()),
+            // A viewer that was closed is the user's choice, not a failed run.
+            Err(e) if self.live => {
+                self.lost = Some(e.to_string());
+                Ok(())
+            }
+            Err(e) => Err(io("flushing the recording", e)),
+        }
     }
 }
 
@@ -299,11 +364,22 @@ fn transform(p: &Pose3) -> rerun::Transform3D {
     )
 }
 
-/// The layout: the 3D view large on the left, the paper's figures grouped by subsystem on the
-/// right (platform: figs 6–8; arm: figs 9–13; inputs and det K; physical diagnostics).
-#[must_use]
-pub fn blueprint() -> rerun::blueprint::Blueprint {
-    use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, Tabs, TimeSeriesView, Vertical};
+/// The layout: a 3D view whose camera follows `follow_engine`'s arm base (the robot stays the
+/// size of the view while it travels tens of metres), an overview of the whole run in a second
+/// tab, and the paper's figures grouped by subsystem on the right (platform: figs 6–8; arm:
+/// figs 9–13; inputs and det K; physical diagnostics).
+///
+/// Rerun's Rust blueprint API cannot set a view's camera, so the layout is captured as messages
+/// and the camera property is added to the same blueprint store before it is sent.
+///
+/// # Errors
+/// The recording refuses a message.
+pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::RecordingStreamResult<()> {
+    use rerun::blueprint::{
+        Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs, TimePanel,
+        TimeSeriesView, Vertical, components::PlayState,
+    };
+    use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
     let series = |name: &str, origin: &str| {
         TimeSeriesView::new(name).with_origin(format!("{PLOTS}/{origin}"))
     };
@@ -320,13 +396,70 @@ pub fn blueprint() -> rerun::blueprint::Blueprint {
         ])
         .into(),
     ]);
-    Blueprint::new(
-        Horizontal::new([
-            Spatial3DView::new("Robot (ideal twin translucent)")
-                .with_origin(WORLD)
-                .into(),
-            plots.into(),
-        ])
-        .with_column_shares([0.6, 0.4]),
+    let follow: ContainerLike = Spatial3DView::new(format!(
+        "Robot, following the {follow_engine} arm (ideal twin translucent)"
+    ))
+    .with_origin(WORLD)
+    .into();
+    let eye_path = match &follow {
+        ContainerLike::View(view) => format!("{}/EyeControls3D", view.blueprint_path()),
+        _ => unreachable!("a Spatial3DView becomes a view"),
+    };
+    let overview = Spatial3DView::new("Whole run").with_origin(WORLD);
+    let layout = Blueprint::new(
+        Horizontal::new([Tabs::new([follow, overview.into()]).into(), plots.into()])
+            .with_column_shares([0.6, 0.4]),
     )
+    // Live, the cursor follows the newest data; a recording opened later shows its end.
+    .with_time_panel(
+        TimePanel::new()
+            .with_timeline(TIMELINE)
+            .with_play_state(PlayState::Following),
+    );
+    let app = rec
+        .store_info()
+        .map_or_else(|| "dnmm".into(), |i| i.application_id().clone());
+    let (capture, storage) = rerun::RecordingStreamBuilder::new(app.clone()).memory()?;
+    layout.send(
+        &capture,
+        BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    let mut layout_msgs = Vec::new();
+    let mut activation = None;
+    for msg in storage.take() {
+        match msg {
+            LogMsg::BlueprintActivationCommand(cmd) => activation = Some(cmd),
+            msg if msg.store_id().is_blueprint() => layout_msgs.push(msg),
+            _ => {}
+        }
+    }
+    let Some(activation) = activation else {
+        return Ok(());
+    };
+    // The camera, in the blueprint store the layout went to. It orbits the tracked entity: the
+    // reach circle (radius Σl_i), so the orbit radius fits the arm. Seen from the right of the
+    // paper's heading (π/4), slightly from above, so the arm's vertical plane faces the eye.
+    let (eye_rec, eye_storage) = rerun::RecordingStreamBuilder::new(app)
+        .recording_id(activation.blueprint_id.recording_id().clone())
+        .blueprint()
+        .memory()?;
+    eye_rec.set_time_sequence("blueprint", 0);
+    eye_rec.log(
+        eye_path,
+        &EyeControls3D::new()
+            .with_position([3.0, -3.0, 2.2])
+            .with_look_target([0.0, 0.0, 0.5])
+            .with_tracking_entity(format!("{WORLD}/{follow_engine}/arm_base/reach")),
+    )?;
+    layout_msgs.extend(
+        eye_storage
+            .take()
+            .into_iter()
+            .filter(|m| matches!(m, LogMsg::ArrowMsg(..))),
+    );
+    rec.send_blueprint(layout_msgs, activation);
+    Ok(())
 }
