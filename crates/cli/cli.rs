@@ -22,6 +22,8 @@ pub struct Cli {
 enum Command {
     /// Run a scenario (the default command: `dnmm` alone runs the built-in paper scenario).
     Run(RunArgs),
+    /// Run a scenario many times over a grid or random draws of fields; one summary row per run.
+    Sweep(crate::sweep::SweepArgs),
     /// Check a scenario file (and overrides) without running it.
     Check(ScenarioArgs),
     /// List the physical scene: bodies, joints, colliders, contacts, actuators, springs, a_i.
@@ -41,23 +43,23 @@ enum Command {
 }
 
 #[derive(Debug, Clone, clap::Args)]
-struct ScenarioArgs {
+pub(crate) struct ScenarioArgs {
     /// Scenario TOML file, or the name of a built-in scenario (see `dnmm scenarios`).
     /// Default: the built-in paper-orientation.
     #[arg(long, value_name = "FILE")]
-    scenario: Option<String>,
+    pub(crate) scenario: Option<String>,
     /// Override a scenario field, e.g. `--set arm.link_lengths_m[2]=0.3` (repeatable); checked
     /// like the file.
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    overrides: Vec<String>,
+    pub(crate) overrides: Vec<String>,
     /// Override `simulation.duration_s` (s).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    duration: Option<f64>,
+    pub(crate) duration: Option<f64>,
 }
 
 /// Which engines a run drives with the scenario's controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum EngineChoice {
+pub(crate) enum EngineChoice {
     /// The paper's kinematic equations.
     Ideal,
     /// The Rapier scene: wheels and ball gears in rolling contact.
@@ -100,6 +102,7 @@ pub struct RunArgs {
 }
 
 /// An error with the exit code it deserves.
+#[derive(Debug)]
 pub struct Failure {
     pub code: u8,
     pub error: anyhow::Error,
@@ -117,7 +120,7 @@ pub(crate) fn input(error: impl Into<anyhow::Error>) -> Failure {
     }
 }
 
-fn runtime(error: impl Into<anyhow::Error>) -> Failure {
+pub(crate) fn runtime(error: impl Into<anyhow::Error>) -> Failure {
     Failure {
         code: EXIT_RUNTIME,
         error: error.into(),
@@ -143,6 +146,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
             quiet: false,
         }),
         Some(Command::Run(args)) => run(&args),
+        Some(Command::Sweep(args)) => crate::sweep::sweep(&args),
         Some(Command::Inspect { scenario, json }) => {
             let (name, mut s) = load_scenario(&scenario)?;
             let engine = physical_engine(&name, &mut s)?;
@@ -191,7 +195,7 @@ fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
 }
 
 /// Loads and overrides the scenario file (schema checks only).
-fn load_scenario(args: &ScenarioArgs) -> Result<(String, Scenario), Failure> {
+pub(crate) fn load_scenario(args: &ScenarioArgs) -> Result<(String, Scenario), Failure> {
     let mut overrides = args.overrides.clone();
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0) {
@@ -291,40 +295,76 @@ impl RunArgs {
     }
 }
 
+/// The engines a run drives, built from one scenario: the physical scene first (its geometry
+/// gives the gear ratios both engines then use), then the controller and the ideal engine.
+pub(crate) struct Prepared {
+    pub built: Built,
+    pub ideal: IdealEngine,
+    pub physical: Option<PhysicalEngine>,
+}
+
+impl Prepared {
+    pub(crate) fn new(
+        name: &str,
+        scenario: &mut Scenario,
+        choice: EngineChoice,
+        args: &ScenarioArgs,
+        quiet: bool,
+    ) -> Result<Self, Failure> {
+        let physical = match choice {
+            EngineChoice::Ideal => None,
+            EngineChoice::Physical | EngineChoice::Both => {
+                let engine = physical_engine(name, scenario)?;
+                if !quiet {
+                    println!(
+                        "gear ratios from the physical geometry (used by both engines): {:?}",
+                        engine.gear_ratios()
+                    );
+                }
+                Some(engine)
+            }
+        };
+        let built = scenario
+            .build(name)
+            .map_err(|e| input(blame_override(e, args)))?;
+        let ideal = IdealEngine::new(
+            built.controller.arm().clone(),
+            built.initial_pose,
+            &built.initial_joints_rad,
+            ideal_mode(scenario),
+        )
+        .map_err(input)?;
+        Ok(Self {
+            built,
+            ideal,
+            physical,
+        })
+    }
+
+    /// The controller and the engines the choice names, in the order ideal, physical.
+    pub(crate) fn split(&mut self, choice: EngineChoice) -> (&Built, Vec<&mut dyn Engine>) {
+        let mut engines: Vec<&mut dyn Engine> = Vec::new();
+        if matches!(choice, EngineChoice::Ideal | EngineChoice::Both) {
+            engines.push(&mut self.ideal);
+        }
+        if let Some(p) = self.physical.as_mut() {
+            engines.push(p);
+        }
+        (&self.built, engines)
+    }
+}
+
 fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let (name, mut scenario) = load_scenario(&args.scenario)?;
-    let mut physical = match args.engine {
-        EngineChoice::Ideal => None,
-        EngineChoice::Physical | EngineChoice::Both => {
-            let engine = physical_engine(&name, &mut scenario)?;
-            if !args.quiet {
-                println!(
-                    "gear ratios from the physical geometry (used by both engines): {:?}",
-                    engine.gear_ratios()
-                );
-            }
-            Some(engine)
-        }
-    };
-    let built = scenario
-        .build(&name)
-        .map_err(|e| input(blame_override(e, &args.scenario)))?;
-    for w in &built.warnings {
+    let mut prepared = Prepared::new(
+        &name,
+        &mut scenario,
+        args.engine,
+        &args.scenario,
+        args.quiet,
+    )?;
+    for w in &prepared.built.warnings {
         eprintln!("warning: {w}");
-    }
-    let mut ideal = IdealEngine::new(
-        built.controller.arm().clone(),
-        built.initial_pose,
-        &built.initial_joints_rad,
-        ideal_mode(&scenario),
-    )
-    .map_err(input)?;
-    let mut engines: Vec<&mut dyn Engine> = Vec::new();
-    if matches!(args.engine, EngineChoice::Ideal | EngineChoice::Both) {
-        engines.push(&mut ideal);
-    }
-    if let Some(p) = physical.as_mut() {
-        engines.push(p);
     }
     let mut csv = match &args.csv {
         Some(path) => {
@@ -339,7 +379,7 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         None => None,
     };
     let mut null = NullSink;
-    let mut viewer = crate::stream::open(args, &name, &scenario, &built)?;
+    let mut viewer = crate::stream::open(args, &name, &scenario, &prepared.built)?;
     let mut sinks = FanOut::new();
     match csv.as_mut() {
         Some(c) => sinks.push(c),
@@ -355,6 +395,7 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         control_period_s: scenario.simulation.control_period_s,
     };
     let started = std::time::Instant::now();
+    let (built, mut engines) = prepared.split(args.engine);
     let result = dnmm_engine::run(
         &mut engines,
         &built.controller,
@@ -383,7 +424,7 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             crate::report::summary(
                 &name,
                 &scenario,
-                &built,
+                built,
                 &report,
                 wall_s,
                 args.csv.as_deref()

@@ -8,6 +8,7 @@ mod cli;
 mod progress;
 mod report;
 mod stream;
+mod sweep;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -11,11 +11,13 @@
 
 mod csv;
 mod runner;
+mod summary;
 
 pub use csv::{CSV_BASE_COLUMNS_AFTER_JOINTS, CSV_BASE_COLUMNS_BEFORE_JOINTS, CsvSink, csv_header};
 pub use runner::{
     EngineReport, RunError, RunOptions, RunReport, SingularPassage, StopReason, Subsystem, run,
 };
+pub use summary::{Criteria, Summary, SummarySink};
 
 use dnmm_control::{Command, ControlOutput, Sensors};
 
