@@ -1,7 +1,9 @@
 //! The physical arm on a fixed base under open-loop inputs, against the ideal model (3)–(4)
 //! with the gear ratios its geometry gives:
-//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant]`.
-//! Prints the RMS joint-angle difference over 10 s and the cost per physics step.
+//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant] [trace]`,
+//! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
+//! friction=… motor_gain=… motor_torque=…` to change the mechanism. Prints the RMS joint-angle difference over 10 s and the
+//! cost per physics step.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use dnmm_control::{ArmGeometry, ArmInput};
@@ -11,7 +13,8 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (named, args): (Vec<String>, Vec<String>) =
+        std::env::args().skip(1).partition(|a| a.contains('='));
     let num = |i: usize, d: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(d);
     let gravity = num(0, 0.0);
     let defaults = SolverSettings::default();
@@ -34,9 +37,26 @@ fn main() {
     );
     let q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
     let links = vec![0.65, 0.65, 0.2];
+    let mut spec = ArmSpec::for_links(links.clone());
+    for a in &named {
+        let (k, v) = a.split_once('=').unwrap();
+        let v: f64 = v.parse().unwrap();
+        match k {
+            "link_kg" => spec.link_kg = v,
+            "part_kg" => spec.part_kg = v,
+            "mount_kg" => spec.mount_kg = v,
+            "joint_sphere" => spec.joint_sphere_radius_m = v,
+            "gear_preload" => spec.gear_preload_n = v,
+            "drive_preload" => spec.drive_preload_n = v,
+            "friction" => spec.friction = v,
+            "motor_gain" => spec.motor_gain_n_m_s = v,
+            "motor_torque" => spec.motor_max_torque_n_m = v,
+            _ => panic!("unknown parameter {k}"),
+        }
+    }
     let mut arm = Arm::build(
         &mut world,
-        ArmSpec::for_links(links.clone()),
+        spec,
         &ArmPlacement {
             base,
             base_from_k0,
