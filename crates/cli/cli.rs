@@ -371,10 +371,13 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             let file = std::fs::File::create(path)
                 .with_context(|| format!("--csv {}: cannot create the file", path.display()))
                 .map_err(input)?;
-            Some(CsvSink::new(
-                BufWriter::with_capacity(1 << 16, file),
-                path.display().to_string(),
-            ))
+            Some(
+                CsvSink::new(
+                    BufWriter::with_capacity(1 << 16, file),
+                    path.display().to_string(),
+                )
+                .with_arm_phase(prepared.built.controller.strategy().is_some()),
+            )
         }
         None => None,
     };

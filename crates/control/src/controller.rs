@@ -1,12 +1,14 @@
 //! The whole robot's controller: platform law and arm law evaluated on sensed values, then the
 //! actuator limits. One immutable parameter struct; its only state (the previous foot points,
-//! for the warm-started projections) is passed in and out explicitly.
+//! for the warm-started projections, and the arm strategy's phase) is passed in and out
+//! explicitly.
 
-use crate::arm::{ArmErrors, ArmGeometry, ArmInput, ArmLaw, measure_arm};
+use crate::arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, measure_arm};
 use crate::error::ControlError;
 use crate::limits::ActuatorLimits;
 use crate::path::Path;
 use crate::platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
+use crate::strategy::{ArmPhase, ArmPhaseKind, Strategy};
 use nalgebra::Vector2;
 
 /// What a controller may see: platform pose of the reference point and the joint angles.
@@ -27,13 +29,16 @@ pub struct Command {
     pub arm: ArmInput,
 }
 
-/// The controller's state between ticks: previous foot points of the two projections.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The controller's state between ticks: previous foot points of the two projections, and the
+/// arm strategy's phase.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ControllerState {
     /// Platform path arc length (m).
     pub platform_s_m: f64,
     /// Arm path arc length (m).
     pub arm_s_m: f64,
+    /// What the arm is doing (the paper's law alone without a strategy).
+    pub arm_phase: ArmPhase,
 }
 
 /// Everything one evaluation computes, for actuation and for logging.
@@ -63,13 +68,22 @@ pub struct ControlOutput {
     pub platform_scale: f64,
     /// Scale applied to the arm inputs by the limits (1 = not limited).
     pub arm_scale: f64,
+    /// Which part of the arm strategy produced the arm command.
+    pub arm_phase: ArmPhaseKind,
 }
 
 impl ControlOutput {
     /// Whether either subsystem left the region where its Frenet projection is unique.
     #[must_use]
     pub fn left_frenet_region(&self) -> bool {
-        !self.platform.in_region || !self.arm.in_region
+        !self.platform.in_region || (self.arm_needs_frenet() && !self.arm.in_region)
+    }
+
+    /// Whether the arm command depends on the arm's Frenet projection (not while steering,
+    /// when the end effector may pass anywhere, e.g. through the centre of a circle).
+    #[must_use]
+    pub fn arm_needs_frenet(&self) -> bool {
+        self.arm_phase != ArmPhaseKind::Steer
     }
 }
 
@@ -86,6 +100,7 @@ pub struct Controller {
     arm_law: ArmLaw,
     sigma_threshold: f64,
     limits: ActuatorLimits,
+    strategy: Option<Strategy>,
 }
 
 impl Controller {
@@ -117,7 +132,21 @@ impl Controller {
             arm_law,
             sigma_threshold,
             limits,
+            strategy: None,
         })
+    }
+
+    /// The controller with a bounded-input arm strategy around the arm law.
+    #[must_use]
+    pub fn with_strategy(mut self, strategy: Strategy) -> Self {
+        self.strategy = Some(strategy);
+        self
+    }
+
+    /// The arm strategy, if any.
+    #[must_use]
+    pub fn strategy(&self) -> Option<&Strategy> {
+        self.strategy.as_ref()
     }
 
     /// The platform's path P(s).
@@ -151,7 +180,8 @@ impl Controller {
         &self.limits
     }
 
-    /// State for the first tick: global projections of the sensed pose.
+    /// State for the first tick: global projections of the sensed pose, and the strategy's
+    /// first plan.
     #[must_use]
     pub fn initial_state(&self, sensors: &Sensors) -> ControllerState {
         let platform = self
@@ -162,6 +192,25 @@ impl Controller {
         ControllerState {
             platform_s_m: platform.s_m,
             arm_s_m: arm.s_m,
+            arm_phase: self
+                .strategy
+                .as_ref()
+                .map_or(ArmPhase::Paper, |s| s.begin(&sensors.joints_rad, 0.0)),
+        }
+    }
+
+    /// The arm's errors and Jacobians: warm-started, or global while steering (the end effector
+    /// may be anywhere then, and the warm start would follow it through the path's centre).
+    fn measure(&self, q: &[f64], state: &ControllerState) -> (ArmErrors, ArmJacobians) {
+        if matches!(state.arm_phase, ArmPhase::Steer(_)) {
+            let sums = self.arm.link_sums(q);
+            let proj = self.arm_path.project_global(sums.ee_m);
+            (
+                ArmErrors::from_projection(sums.theta_m_rad, &proj),
+                ArmJacobians::from_sums(&sums, &proj.frame, proj.l_m),
+            )
+        } else {
+            measure_arm(&self.arm, self.arm_path.as_ref(), q, state.arm_s_m)
         }
     }
 
@@ -175,13 +224,26 @@ impl Controller {
             state.platform_s_m,
         );
         let requested_platform = self.platform_law.command(&platform);
-        let (arm, jac) = measure_arm(
-            &self.arm,
-            self.arm_path.as_ref(),
-            &sensors.joints_rad,
-            state.arm_s_m,
-        );
-        let (requested_arm, sol) = self.arm_law.input(&jac, &arm, self.sigma_threshold);
+        let (arm, jac) = self.measure(&sensors.joints_rad, state);
+        let (mut requested_arm, sol) = self.arm_law.input(&jac, &arm, self.sigma_threshold);
+        if let Some(strategy) = &self.strategy {
+            let u = match &state.arm_phase {
+                ArmPhase::Steer(steer) => Some(strategy.steer_command(steer, &sensors.joints_rad)),
+                ArmPhase::Follow(f) => Some(strategy.follow(f, &jac, &arm)),
+                ArmPhase::Local { .. } | ArmPhase::Paper => {
+                    // Law (19), bounded as a whole to the strategy's bound.
+                    let u = requested_arm.as_vector();
+                    let over = u.amax() / strategy.config().u_max_rad_s;
+                    (over > 1.0).then(|| [u.x / over, u.y / over])
+                }
+            };
+            if let Some([u1, u2]) = u {
+                requested_arm = ArmInput {
+                    u1_rad_s: u1,
+                    u2_rad_s: u2,
+                };
+            }
+        }
         let (platform_cmd, platform_scale) = self.limits.limit_platform(requested_platform);
         let (arm_cmd, arm_scale) = self.limits.limit_arm(requested_arm);
         ControlOutput {
@@ -200,18 +262,40 @@ impl Controller {
             det_k: sol.det,
             sigma_min_k: sol.sigma_min,
             manipulability: jac.manipulability(),
-            singular: sol.singular,
+            singular: sol.singular && !matches!(state.arm_phase, ArmPhase::Steer(_)),
             platform_scale,
             arm_scale,
+            arm_phase: state.arm_phase.kind(),
         }
     }
 
-    /// The state to warm-start the next tick from.
+    /// The state to start the next tick from: warm starts, and the strategy's next phase after
+    /// a tick at `t_s` that sensed `sensors` and gave `output`.
     #[must_use]
-    pub fn next_state(output: &ControlOutput) -> ControllerState {
+    pub fn next_state(
+        &self,
+        sensors: &Sensors,
+        output: &ControlOutput,
+        state: &ControllerState,
+        t_s: f64,
+    ) -> ControllerState {
+        let arm_phase = match &self.strategy {
+            None => ArmPhase::Paper,
+            Some(strategy) => {
+                let (errors, jac) = self.measure(&sensors.joints_rad, state);
+                strategy.transition(
+                    &state.arm_phase,
+                    &sensors.joints_rad,
+                    Some((&jac, &errors)),
+                    output.sigma_min_k,
+                    t_s,
+                )
+            }
+        };
         ControllerState {
             platform_s_m: output.platform.s_m,
             arm_s_m: output.arm.s_m,
+            arm_phase,
         }
     }
 }

@@ -4,7 +4,9 @@
 //! What is here: arc-length paths (line, circle, composite line/arc routes) with a warm-started
 //! Frenet projection; the (2,0) unicycle platform and the Samson & Ait-Abderrahim law; the
 //! nonholonomic n-pendulum driven through Nakamura–Chung–Sørdalen gears, its Frenet matrices
-//! K_l, K_s for any n and the paper's two arm laws; actuator limits.
+//! K_l, K_s for any n and the paper's two arm laws; exact bounded-input steering of the 3-link
+//! arm and the "steer, then follow" strategy that makes the laws converge under actuator limits;
+//! actuator limits.
 //!
 //! What is not: no integration, no I/O, no physics. f64 and nalgebra only; every function is a
 //! function of its arguments, so the ideal and physical engines share it unchanged.
@@ -16,6 +18,8 @@ pub mod error;
 pub mod limits;
 pub mod path;
 pub mod platform;
+pub mod steer;
+pub mod strategy;
 
 pub use arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, ArmMount, LinkSums};
 pub use controller::{Command, ControlOutput, Controller, ControllerState, Sensors};
@@ -23,3 +27,4 @@ pub use error::ControlError;
 pub use limits::ActuatorLimits;
 pub use path::{Circle, Composite, Line, Path, PathFrame, Projection, SegmentSpec, Turn};
 pub use platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
+pub use strategy::{ArmPhase, ArmPhaseKind, Strategy, StrategyConfig};

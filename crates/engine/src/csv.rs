@@ -46,6 +46,7 @@ pub struct CsvSink<W: Write> {
     /// Per engine: for each extra column, the index into that engine's diagnostics.
     columns_of: Vec<Vec<Option<usize>>>,
     line: String,
+    arm_phase: bool,
 }
 
 impl<W: Write> CsvSink<W> {
@@ -57,7 +58,16 @@ impl<W: Write> CsvSink<W> {
             extra: Vec::new(),
             columns_of: Vec::new(),
             line: String::new(),
+            arm_phase: false,
         }
+    }
+
+    /// Adds an `arm_phase` column after the base columns (0 paper law, 1 steering, 2 local law,
+    /// 3 following): for runs whose controller has an arm strategy.
+    #[must_use]
+    pub fn with_arm_phase(mut self, on: bool) -> Self {
+        self.arm_phase = on;
+        self
     }
 
     fn io(&self, what: &str, source: std::io::Error) -> SinkError {
@@ -95,7 +105,11 @@ impl<W: Write> TickSink for CsvSink<W> {
                     .collect()
             })
             .collect();
-        let header = csv_header(n, &self.extra).join(",");
+        let mut extra = self.extra.clone();
+        if self.arm_phase {
+            extra.insert(0, "arm_phase".to_owned());
+        }
+        let header = csv_header(n, &extra).join(",");
         writeln!(self.out, "{header}").map_err(|e| self.io("writing the header of", e))
     }
 
@@ -133,6 +147,9 @@ impl<W: Write> TickSink for CsvSink<W> {
             o.det_k,
         ] {
             push_num(line, v);
+        }
+        if self.arm_phase {
+            push_num(line, f64::from(o.arm_phase.code()));
         }
         if let Some(cols) = self.columns_of.get(tick.engine_index) {
             for idx in cols {

@@ -336,12 +336,12 @@ fn drive(
                 lane.active = false;
                 continue;
             }
-            lane.state = Controller::next_state(&out);
+            lane.state = controller.next_state(&lane.sensors, &out, &lane.state, t_s);
             if k == periods {
                 continue;
             }
-            let state = lane.state;
-            let mut policy = |s: &Sensors| controller.evaluate(s, &state).command;
+            let state = &lane.state;
+            let mut policy = |s: &Sensors| controller.evaluate(s, state).command;
             if let Err(e) = lane.engine.advance(dt, &out.command, &mut policy) {
                 lane.report.stop = Some(StopReason::Engine(e));
                 lane.active = false;
@@ -362,7 +362,7 @@ fn stop_reason(t_s: f64, out: &ControlOutput) -> Option<StopReason> {
             l_m: out.platform.l_m,
         });
     }
-    if !out.arm.in_region {
+    if out.arm_needs_frenet() && !out.arm.in_region {
         return Some(StopReason::LeftFrenetRegion {
             subsystem: Subsystem::Arm,
             t_s,

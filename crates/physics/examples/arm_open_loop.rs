@@ -4,7 +4,7 @@
 //! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
 //! friction=… motor_gain=… motor_torque=…` to change the mechanism. Prints the RMS joint-angle difference over 10 s and the
 //! cost per physics step.
-#![allow(missing_docs, clippy::unwrap_used)]
+#![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
 use dnmm_control::{ArmGeometry, ArmInput};
 use dnmm_physics::arm::{Arm, ArmPlacement, ArmSpec};

@@ -1,10 +1,10 @@
 //! Domain checks and construction of the controller and initial state from a [`Scenario`].
 
 use crate::error::ScenarioError;
-use crate::types::{ArmLawKind, Direction, PathSpec, Scenario, SegmentToml};
+use crate::types::{ArmLawKind, ArmStrategyKind, Direction, PathSpec, Scenario, SegmentToml};
 use dnmm_control::{
     ActuatorLimits, ArmGeometry, ArmLaw, ArmMount, Circle, Composite, ControlError, Controller,
-    Line, Path, PlatformPose, SamsonLaw, SegmentSpec, Turn,
+    Line, Path, PlatformPose, SamsonLaw, SegmentSpec, Strategy, StrategyConfig, Turn,
 };
 use nalgebra::{Matrix2, Vector2};
 
@@ -218,7 +218,9 @@ impl Scenario {
         let arm_path = cx.path("arm.path", &a.path)?;
         let ee_m = arm.forward_kinematics_m(&a.initial_joints_rad);
         let proj = arm_path.project_global(ee_m);
-        if !proj.in_region {
+        let steering = a.strategy.kind == ArmStrategyKind::SteerThenFollow;
+        // The strategy steers from anywhere; the paper's law needs a unique projection.
+        if !proj.in_region && !steering {
             return Err(cx.invalid(
                 "arm.initial_joints_rad",
                 format!("{:?}", a.initial_joints_rad),
@@ -250,6 +252,48 @@ impl Scenario {
             limits,
         )
         .map_err(|e| cx.control_error("arm.controller", e))?;
+        let controller = if steering {
+            let st = &a.strategy;
+            let u_max = match st.u_max_rad_s {
+                Some(u) => {
+                    for (field, bound) in [
+                        ("limits.u1_rad_s", self.limits.u1_rad_s),
+                        ("limits.u2_rad_s", self.limits.u2_rad_s),
+                    ] {
+                        if let Some(b) = bound
+                            && u > b
+                        {
+                            return Err(cx.invalid(
+                                "arm.strategy.u_max_rad_s",
+                                u,
+                                format!("exceeds {field} = {b}: plans would be timed for inputs the limits cut"),
+                            ));
+                        }
+                    }
+                    u
+                }
+                None => match (self.limits.u1_rad_s, self.limits.u2_rad_s) {
+                    (Some(a), Some(b)) => a.min(b),
+                    (Some(a), None) | (None, Some(a)) => a,
+                    (None, None) => 3.0,
+                },
+            };
+            let config = StrategyConfig {
+                u_max_rad_s: u_max,
+                period_s: self.simulation.control_period_s,
+                steer_gain: st.steer_gain,
+                tolerance_rad: st.tolerance_rad,
+                replan_sigma: st.replan_sigma,
+                local_timeout_s: st.local_timeout_s,
+                follow_lambda_per_s: st.follow_lambda_per_s,
+                follow_replan_l_m: st.follow_replan_l_m,
+            };
+            let strategy = Strategy::new(controller.arm(), controller.arm_path(), &law, config)
+                .map_err(|e| cx.control_error("", e))?;
+            controller.with_strategy(strategy)
+        } else {
+            controller
+        };
         Ok(Built {
             controller,
             initial_pose,

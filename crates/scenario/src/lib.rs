@@ -27,6 +27,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../assets/scenarios/paper-no-orientation.toml"),
     ),
     (
+        "bounded-orientation",
+        include_str!("../../../assets/scenarios/bounded-orientation.toml"),
+    ),
+    (
+        "bounded-no-orientation",
+        include_str!("../../../assets/scenarios/bounded-no-orientation.toml"),
+    ),
+    (
         "paper-orientation-singular",
         include_str!("../../../assets/scenarios/paper-orientation-singular.toml"),
     ),

@@ -246,6 +246,60 @@ pub struct Arm {
     pub path: PathSpec,
     /// The arm law and its gains.
     pub controller: ArmController,
+    /// What drives the arm to the path under actuator bounds (default: the paper's law alone).
+    #[serde(default)]
+    pub strategy: ArmStrategy,
+}
+
+/// How the arm law is used.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ArmStrategyKind {
+    /// The paper's law alone, from wherever the arm starts.
+    #[default]
+    Paper,
+    /// Exact bounded steering to a well-conditioned configuration on the path, then the
+    /// paper's law (orientation) or bounded kernel following (no orientation).
+    SteerThenFollow,
+}
+
+/// Parameters of the arm strategy (`[arm.strategy]`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArmStrategy {
+    /// `paper` or `steer-then-follow`.
+    pub kind: ArmStrategyKind,
+    /// Bound of |u1| and |u2| the strategy plans with (rad/s); default: the smaller of
+    /// `limits.u1_rad_s` and `limits.u2_rad_s`, else 3.
+    pub u_max_rad_s: Option<f64>,
+    /// Fraction of a steering move's remaining error removed per control period, in (0, 1].
+    pub steer_gain: f64,
+    /// A steering move is done within this of its target (rad).
+    pub tolerance_rad: f64,
+    /// Re-plan when σ_min(K_l) falls below this before convergence.
+    pub replan_sigma: f64,
+    /// Re-plan when law (19) has not converged after this long (s).
+    pub local_timeout_s: f64,
+    /// Gain on l_m while following the path without orientation (1/s).
+    pub follow_lambda_per_s: f64,
+    /// Re-enter when the arm is pushed this far off the path while following (m).
+    pub follow_replan_l_m: f64,
+}
+
+impl Default for ArmStrategy {
+    fn default() -> Self {
+        let c = dnmm_control::StrategyConfig::new(1e-3, 3.0);
+        Self {
+            kind: ArmStrategyKind::Paper,
+            u_max_rad_s: None,
+            steer_gain: c.steer_gain,
+            tolerance_rad: c.tolerance_rad,
+            replan_sigma: c.replan_sigma,
+            local_timeout_s: c.local_timeout_s,
+            follow_lambda_per_s: c.follow_lambda_per_s,
+            follow_replan_l_m: c.follow_replan_l_m,
+        }
+    }
 }
 
 /// Which of the paper's arm laws.

@@ -306,6 +306,7 @@ impl TickSink for RerunSink {
             ("inputs", "u2", o.command.arm.u2_rad_s),
             ("inputs", "v", o.command.platform.v_m_s),
             ("inputs", "omega", o.command.platform.omega_rad_s),
+            ("inputs", "arm_phase", f64::from(o.arm_phase.code())),
         ] {
             scalar(group, name, v).map_err(err)?;
         }

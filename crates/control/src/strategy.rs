@@ -1,0 +1,709 @@
+//! "Steer, then follow": arm path following that converges under actuator bounds (3 links).
+//!
+//! Why: under bounded inputs the paper's laws stall where K is singular and converge only from
+//! lucky starts (DESIGN.md §3). The arm is exactly steerable in closed form ([`crate::steer`]),
+//! so the strategy first steers to a configuration on the path where the local law is well
+//! conditioned, then hands over to a Frenet law that only removes small errors:
+//! - with orientation: targets are the configurations with l_m = 0 and θ̃_m = 0 (per elbow
+//!   branch, one per s); among those whose σ_min(K_l) is within 60 % of the best, the one
+//!   fastest to reach is chosen, then law (19) runs. Re-plan if σ_min(K_l) falls below a bound or
+//!   the law has not converged after a timeout.
+//! - without orientation: on the surface l_m = 0 the arm can move only along one direction (the
+//!   kernel of l̇_m's row of K_s); where that direction has ṡ = 0 (K_s singular) the motion folds
+//!   back in s. The entries are points of orbits of that motion, integrated on the ideal model at
+//!   start-up, from which s then advances at ≥ 95 % of v2 for the longest time; the strategy
+//!   steers onto the fastest-to-reach one and follows the kernel with bounded speed (equal to
+//!   (21)–(22) away from folds, capped near them instead of blowing up). It re-enters when the
+//!   arm stops advancing (mean ṡ over 5 s below v2/2: the good stretch has ended) or is pushed
+//!   off the path.
+//!
+//! Every command is bounded by the planning bound per input before the actuator limits scale it.
+
+use crate::angle::wrap_to_pi;
+use crate::arm::{ArmErrors, ArmGeometry, ArmJacobians, ArmLaw, measure_arm, singular_values};
+use crate::error::ControlError;
+use crate::path::Path;
+use crate::steer::{Plan, Segment, Steering};
+use nalgebra::Vector2;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Tunable parameters of the strategy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StrategyConfig {
+    /// Bound of |u1| and |u2| the strategy plans and commands with (rad/s).
+    pub u_max_rad_s: f64,
+    /// Control period (s): the steering moves are executed per period.
+    pub period_s: f64,
+    /// Fraction of a move's remaining error removed per period (1: deadbeat).
+    pub steer_gain: f64,
+    /// A move is done when its joint is within this of its target (rad).
+    pub tolerance_rad: f64,
+    /// Re-plan when σ_min(K_l) falls below this before convergence (orientation).
+    pub replan_sigma: f64,
+    /// Re-plan when law (19) has not converged after this long (s).
+    pub local_timeout_s: f64,
+    /// Gain of l_m while following the kernel (1/s).
+    pub follow_lambda_per_s: f64,
+    /// Re-enter when the arm, once on the path, is pushed this far off it (m).
+    pub follow_replan_l_m: f64,
+}
+
+impl StrategyConfig {
+    /// Defaults for a control period and a bound.
+    #[must_use]
+    pub fn new(period_s: f64, u_max_rad_s: f64) -> Self {
+        Self {
+            u_max_rad_s,
+            period_s,
+            steer_gain: 0.5,
+            tolerance_rad: 1e-5,
+            replan_sigma: 0.05,
+            local_timeout_s: 10.0,
+            follow_lambda_per_s: 5.0,
+            follow_replan_l_m: 5e-3,
+        }
+    }
+}
+
+/// Bounds that define "on the path" for the strategy's own decisions.
+const ON_PATH_L_M: f64 = 1e-3;
+const ON_PATH_THETA_RAD: f64 = 0.01;
+
+/// Which part of the strategy produced a command (logged per tick).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ArmPhaseKind {
+    /// The paper's law alone.
+    #[default]
+    Paper,
+    /// Steering to a configuration on the path.
+    Steer,
+    /// Law (19) near the path.
+    Local,
+    /// Kernel following along the path (no orientation).
+    Follow,
+}
+
+impl ArmPhaseKind {
+    /// A number for CSV columns: 0 paper, 1 steer, 2 local, 3 follow.
+    #[must_use]
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Paper => 0,
+            Self::Steer => 1,
+            Self::Local => 2,
+            Self::Follow => 3,
+        }
+    }
+}
+
+/// What comes after a steering plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum After {
+    Local,
+    Follow { good_for_s: f64 },
+}
+
+/// A plan being executed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SteerState {
+    plan: Plan,
+    index: usize,
+    segment_started_s: f64,
+    segment_budget_s: f64,
+    after: After,
+}
+
+/// Kernel following in progress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FollowState {
+    direction: [f64; 2],
+    started_s: f64,
+    good_for_s: f64,
+    on_path: bool,
+    window: (f64, f64),
+}
+
+impl FollowState {
+    /// When following began (s).
+    #[must_use]
+    pub fn started_s(&self) -> f64 {
+        self.started_s
+    }
+    /// How long the entry was predicted to keep s advancing at speed (s).
+    #[must_use]
+    pub fn good_for_s(&self) -> f64 {
+        self.good_for_s
+    }
+}
+
+/// The arm's part of the controller state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum ArmPhase {
+    /// The paper's law (no strategy).
+    #[default]
+    Paper,
+    /// Steering.
+    Steer(Box<SteerState>),
+    /// Law (19) since a time (s).
+    Local {
+        /// When the law took over (s).
+        since_s: f64,
+    },
+    /// Following the kernel.
+    Follow(FollowState),
+}
+
+impl ArmPhase {
+    /// The kind, for logging.
+    #[must_use]
+    pub fn kind(&self) -> ArmPhaseKind {
+        match self {
+            Self::Paper => ArmPhaseKind::Paper,
+            Self::Steer(_) => ArmPhaseKind::Steer,
+            Self::Local { .. } => ArmPhaseKind::Local,
+            Self::Follow(_) => ArmPhaseKind::Follow,
+        }
+    }
+}
+
+/// A configuration on the path to steer to, and how good it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Target {
+    q: [f64; 3],
+    /// σ_min(K_l) there (orientation) or how long s then advances at speed (s, no orientation).
+    merit: f64,
+}
+
+/// The strategy for one arm and path.
+#[derive(Debug)]
+pub struct Strategy {
+    config: StrategyConfig,
+    steering: Steering,
+    /// v2 when following without orientation; `None` with orientation.
+    v2_m_s: Option<f64>,
+    targets: Arc<Vec<Target>>,
+}
+
+/// Two-link inverse kinematics of the first two links to put joint 3 at `wrist`, both elbows.
+fn two_link_ik(l1: f64, l2: f64, wrist: Vector2<f64>) -> Vec<[f64; 2]> {
+    let r2 = wrist.norm_squared();
+    let c = (r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+    if !(-1.0..=1.0).contains(&c) {
+        return Vec::new();
+    }
+    [1.0, -1.0]
+        .iter()
+        .map(|b| {
+            let q2 = b * c.acos();
+            let q1 = wrist.y.atan2(wrist.x) - (l2 * q2.sin()).atan2(l1 + l2 * q2.cos());
+            [wrap_to_pi(q1), q2]
+        })
+        .collect()
+}
+
+/// Arc lengths of the part of `path` the arm can reach, `count` samples.
+fn reachable_samples(path: &dyn Path, reach_m: f64, count: usize) -> Vec<f64> {
+    let (from, to) = if path.is_closed() {
+        (0.0, path.length_m())
+    } else {
+        let centre = path.project_global(Vector2::zeros()).s_m;
+        let (mut from, mut to) = (centre - reach_m, centre + reach_m);
+        if path.length_m().is_finite() {
+            from = from.max(0.0);
+            to = to.min(path.length_m());
+        }
+        (from, to)
+    };
+    let closed = path.is_closed();
+    (0..count)
+        .map(|i| {
+            let d = if closed { count } else { count - 1 };
+            from + (to - from) * i as f64 / d.max(1) as f64
+        })
+        .collect()
+}
+
+/// The configurations with the end effector on the path at `s` and orientation `phi`.
+fn on_path(geometry: &ArmGeometry, path: &dyn Path, s_m: f64, phi_rad: f64) -> Vec<[f64; 3]> {
+    let l = geometry.link_lengths_m();
+    let wrist = path.point_m(s_m) - l[2] * Vector2::new(phi_rad.cos(), phi_rad.sin());
+    two_link_ik(l[0], l[1], wrist)
+        .into_iter()
+        .map(|[q1, q2]| [q1, q2, wrap_to_pi(phi_rad - q1 - q2)])
+        .collect()
+}
+
+/// The bounded kernel-following command at `q` (no orientation) and the direction it used.
+fn follow_command(
+    jac: &ArmJacobians,
+    errors: &ArmErrors,
+    previous: Option<[f64; 2]>,
+    v2_m_s: f64,
+    lambda_per_s: f64,
+    u_max: f64,
+) -> ([f64; 2], [f64; 2]) {
+    let r = Vector2::new(jac.k_s[(0, 0)], jac.k_s[(0, 1)]);
+    let rs = Vector2::new(jac.k_s[(1, 0)], jac.k_s[(1, 1)]);
+    let mut w = Vector2::new(-r.y, r.x);
+    let norm = w.amax();
+    if norm < 1e-12 {
+        return ([0.0; 2], previous.unwrap_or([0.0; 2]));
+    }
+    w /= norm;
+    let forward = match previous {
+        // Continuity carries the direction through folds, where ṡ changes sign.
+        Some(p) => w.dot(&Vector2::from(p)) >= 0.0,
+        None => rs.dot(&w) * v2_m_s >= 0.0,
+    };
+    if !forward {
+        w = -w;
+    }
+    let speed = (v2_m_s.abs() / rs.dot(&w).abs().max(1e-12)).min(u_max);
+    let mut u = speed * w - lambda_per_s * errors.l_m * r / r.norm_squared().max(1e-12);
+    let over = u.amax() / u_max;
+    if over > 1.0 {
+        u /= over;
+    }
+    ([u.x, u.y], [w.x, w.y])
+}
+
+/// Process-wide cache of entry tables (they depend only on geometry, path and law, and take
+/// a fraction of a second to integrate; sweeps build many controllers of one arm).
+type EntryCache = Mutex<Vec<(String, Arc<Vec<Target>>)>>;
+static ENTRY_CACHE: OnceLock<EntryCache> = OnceLock::new();
+
+/// Orbit length and sampling of the entry search (s).
+const ORBIT_S: f64 = 90.0;
+const ORBIT_DT_S: f64 = 0.01;
+const SAMPLE_EVERY: usize = 50;
+const LATEST_ENTRY_S: f64 = 30.0;
+const LONGEST_GOOD_S: f64 = 60.0;
+const SHORTEST_GOOD_S: f64 = 10.0;
+
+/// Entries for the no-orientation mode: points of kernel-following orbits on the ideal model,
+/// each with how long s then advances at ≥ 95 % of v2 while staying on the path.
+fn follow_entries(
+    geometry: &ArmGeometry,
+    path: &dyn Path,
+    v2_m_s: f64,
+    config: &StrategyConfig,
+) -> Vec<Target> {
+    let sections: Vec<f64> = if path.is_closed() {
+        vec![0.0, 0.5 * path.length_m()]
+    } else {
+        vec![path.project_global(Vector2::zeros()).s_m]
+    };
+    let mut entries = Vec::new();
+    let steps = (ORBIT_S / ORBIT_DT_S).round() as usize;
+    for s0 in sections {
+        for j in 0..24 {
+            let phi = -std::f64::consts::PI + std::f64::consts::TAU * f64::from(j) / 24.0;
+            for q0 in on_path(geometry, path, s0, phi) {
+                let mut q = q0.to_vec();
+                let mut s_guess = s0;
+                let mut dir: Option<[f64; 2]> = None;
+                let mut samples: Vec<([f64; 3], f64, f64)> = Vec::with_capacity(steps / 50 + 1);
+                let rate = |q: &[f64], s_guess: f64, dir: Option<[f64; 2]>| {
+                    let (e, jac) = measure_arm(geometry, path, q, s_guess);
+                    let (u, w) = follow_command(
+                        &jac,
+                        &e,
+                        dir,
+                        v2_m_s,
+                        config.follow_lambda_per_s,
+                        config.u_max_rad_s,
+                    );
+                    let mut d = [0.0; 3];
+                    geometry.joint_rates(
+                        q,
+                        crate::ArmInput {
+                            u1_rad_s: u[0],
+                            u2_rad_s: u[1],
+                        },
+                        &mut d,
+                    );
+                    (d, w, e)
+                };
+                for k in 0..=steps {
+                    let (k1, w, e) = rate(&q, s_guess, dir);
+                    s_guess = e.s_m;
+                    if k % SAMPLE_EVERY == 0 {
+                        samples.push(([q[0], q[1], q[2]], e.s_m, e.l_m.abs()));
+                    }
+                    if k == steps || !e.in_region {
+                        break;
+                    }
+                    let h = ORBIT_DT_S;
+                    let at = |d: &[f64; 3], f: f64| -> Vec<f64> {
+                        q.iter().zip(d).map(|(x, dx)| x + f * h * dx).collect()
+                    };
+                    let (k2, _, _) = rate(&at(&k1, 0.5), s_guess, Some(w));
+                    let (k3, _, _) = rate(&at(&k2, 0.5), s_guess, Some(w));
+                    let (k4, _, _) = rate(&at(&k3, 1.0), s_guess, Some(w));
+                    for i in 0..3 {
+                        q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                    }
+                    dir = Some(w);
+                }
+                let dt = ORBIT_DT_S * SAMPLE_EVERY as f64;
+                let latest = (LATEST_ENTRY_S / dt) as usize;
+                for (a, (qa, sa, _)) in samples.iter().enumerate().take(latest + 1) {
+                    let longest = ((LONGEST_GOOD_S / dt) as usize).min(samples.len() - 1 - a);
+                    let good = (((SHORTEST_GOOD_S / dt) as usize)..=longest)
+                        .rev()
+                        .find(|&h| {
+                            let sb = samples[a + h].1;
+                            (sb - sa) * v2_m_s.signum() / (h as f64 * dt) >= 0.95 * v2_m_s.abs()
+                                && samples[a..=a + h].iter().all(|x| x.2 < ON_PATH_L_M)
+                        });
+                    if let Some(h) = good {
+                        entries.push(Target {
+                            q: *qa,
+                            merit: h as f64 * dt,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    entries
+}
+
+impl Strategy {
+    /// The strategy for `law` on a 3-link arm.
+    ///
+    /// # Errors
+    /// An arm that is not 3 links, a bound or period that is not positive, or a path with no
+    /// reachable configuration to steer to.
+    pub fn new(
+        geometry: &ArmGeometry,
+        path: &dyn Path,
+        law: &ArmLaw,
+        config: StrategyConfig,
+    ) -> Result<Self, ControlError> {
+        if geometry.n_joints() != 3 {
+            return Err(ControlError::invalid(
+                "arm.strategy.kind",
+                "steer-then-follow",
+                format!(
+                    "the steering plans are for 3 links; this arm has {} (use kind = \"paper\")",
+                    geometry.n_joints()
+                ),
+            ));
+        }
+        for (field, v) in [
+            ("arm.strategy.u_max_rad_s", config.u_max_rad_s),
+            ("simulation.control_period_s", config.period_s),
+            ("arm.strategy.steer_gain", config.steer_gain),
+            ("arm.strategy.tolerance_rad", config.tolerance_rad),
+            (
+                "arm.strategy.follow_lambda_per_s",
+                config.follow_lambda_per_s,
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::invalid(field, v, "must be finite and > 0"));
+            }
+        }
+        if config.steer_gain > 1.0 {
+            return Err(ControlError::invalid(
+                "arm.strategy.steer_gain",
+                config.steer_gain,
+                "must be in (0, 1] (1 removes a move's error in one control period)",
+            ));
+        }
+        let a = geometry.gear_ratios();
+        let steering = Steering {
+            a2: a[0],
+            a3: a[1],
+            u_max_rad_s: config.u_max_rad_s,
+        };
+        let (v2_m_s, targets) = match *law {
+            ArmLaw::Orientation { .. } => {
+                let mut targets = Vec::new();
+                for s in reachable_samples(path, geometry.reach_m(), 90) {
+                    let phi = path.tangent_angle_rad(s);
+                    for q in on_path(geometry, path, s, phi) {
+                        let (e, jac) = measure_arm(geometry, path, &q, s);
+                        if e.l_m.abs() < 1e-9 && e.theta_err_rad.abs() < 1e-9 {
+                            targets.push(Target {
+                                q,
+                                merit: singular_values(&jac.k_l).1,
+                            });
+                        }
+                    }
+                }
+                (None, Arc::new(targets))
+            }
+            ArmLaw::NoOrientation { v2_m_s, .. } => {
+                let key = format!(
+                    "{:?} {:?} {path:?} {v2_m_s:?} {:?} {:?}",
+                    geometry.link_lengths_m(),
+                    a,
+                    config.follow_lambda_per_s,
+                    config.u_max_rad_s
+                );
+                let cache = ENTRY_CACHE.get_or_init(|| Mutex::new(Vec::new()));
+                let cached = cache
+                    .lock()
+                    .ok()
+                    .and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, t)| t.clone()));
+                let targets = if let Some(t) = cached {
+                    t
+                } else {
+                    let t = Arc::new(follow_entries(geometry, path, v2_m_s, &config));
+                    if let Ok(mut c) = cache.lock() {
+                        c.push((key, t.clone()));
+                    }
+                    t
+                };
+                (Some(v2_m_s), targets)
+            }
+        };
+        if targets.is_empty() {
+            return Err(ControlError::invalid(
+                "arm.path",
+                format!("{path:?}"),
+                "no configuration of the arm puts its end effector on this path (with the \
+                 path's orientation, or moving along it): nothing to steer to",
+            ));
+        }
+        Ok(Self {
+            config,
+            steering,
+            v2_m_s,
+            targets,
+        })
+    }
+
+    /// The strategy's parameters.
+    #[must_use]
+    pub fn config(&self) -> &StrategyConfig {
+        &self.config
+    }
+
+    /// Number of targets (orientation) or entries (no orientation) it chooses from.
+    #[must_use]
+    pub fn target_count(&self) -> usize {
+        self.targets.len()
+    }
+
+    fn budget_s(&self, segment: &Segment, q: &[f64]) -> f64 {
+        let moving = match *segment {
+            Segment::Joint1 { theta1_rad } => {
+                wrap_to_pi(theta1_rad - q[0]).abs() / self.config.u_max_rad_s
+            }
+            Segment::Joint2 {
+                theta2_rad,
+                alpha_rad,
+            } => {
+                wrap_to_pi(theta2_rad - q[1]).abs()
+                    / (self.config.u_max_rad_s * self.steering.a2 * alpha_rad.sin().abs()).max(1e-9)
+            }
+        };
+        // Slack for the final approach, which slows as the error shrinks.
+        1.5 * moving + 0.2 + 30.0 * self.config.period_s / self.config.steer_gain
+    }
+
+    /// A new plan from `q` at `t_s` to the best target.
+    #[must_use]
+    pub fn begin(&self, q: &[f64], t_s: f64) -> ArmPhase {
+        let from = [q[0], q[1], q[2]];
+        let best_merit = self
+            .targets
+            .iter()
+            .map(|t| t.merit)
+            .fold(f64::MIN, f64::max);
+        let threshold = match self.v2_m_s {
+            None => 0.6 * best_merit,
+            Some(_) => best_merit - 5.0,
+        };
+        let best = self
+            .targets
+            .iter()
+            .filter(|t| t.merit >= threshold)
+            .map(|t| (self.steering.plan(from, t.q), t.merit))
+            .min_by(|a, b| a.0.duration_s.total_cmp(&b.0.duration_s));
+        let Some((plan, merit)) = best else {
+            return ArmPhase::Paper;
+        };
+        let after = match self.v2_m_s {
+            None => After::Local,
+            Some(_) => After::Follow { good_for_s: merit },
+        };
+        let budget = plan.segments.first().map_or(0.0, |s| self.budget_s(s, q));
+        ArmPhase::Steer(Box::new(SteerState {
+            plan,
+            index: 0,
+            segment_started_s: t_s,
+            segment_budget_s: budget,
+            after,
+        }))
+    }
+
+    /// The command of a steering phase at `q`: the first move not yet done.
+    #[must_use]
+    pub fn steer_command(&self, steer: &SteerState, q: &[f64]) -> [f64; 2] {
+        for segment in &steer.plan.segments[steer.index.min(steer.plan.segments.len())..] {
+            let (u, done) = self.steering.command(
+                segment,
+                q,
+                self.config.period_s,
+                self.config.steer_gain,
+                self.config.tolerance_rad,
+            );
+            if !done {
+                return u;
+            }
+        }
+        [0.0; 2]
+    }
+
+    /// The command of kernel following.
+    #[must_use]
+    pub fn follow(&self, f: &FollowState, jac: &ArmJacobians, e: &ArmErrors) -> [f64; 2] {
+        let v2 = self.v2_m_s.unwrap_or(0.0);
+        follow_command(
+            jac,
+            e,
+            Some(f.direction),
+            v2,
+            self.config.follow_lambda_per_s,
+            self.config.u_max_rad_s,
+        )
+        .0
+    }
+
+    /// The phase after a tick at `t_s` that measured `q`, `errors` and σ_min of the law's K.
+    #[must_use]
+    pub fn transition(
+        &self,
+        phase: &ArmPhase,
+        q: &[f64],
+        measured: Option<(&ArmJacobians, &ArmErrors)>,
+        sigma_min: f64,
+        t_s: f64,
+    ) -> ArmPhase {
+        let Some((jac, errors)) = measured else {
+            return phase.clone();
+        };
+        match phase {
+            ArmPhase::Paper => ArmPhase::Paper,
+            ArmPhase::Steer(steer) => self.advance(steer, q, jac, errors, t_s),
+            ArmPhase::Local { since_s } => {
+                let converged = errors.l_m.abs() < ON_PATH_L_M
+                    && errors.theta_err_rad.abs() < ON_PATH_THETA_RAD;
+                if !converged
+                    && (sigma_min < self.config.replan_sigma
+                        || t_s - since_s > self.config.local_timeout_s)
+                {
+                    self.begin(q, t_s)
+                } else {
+                    phase.clone()
+                }
+            }
+            ArmPhase::Follow(f) => {
+                let v2 = self.v2_m_s.unwrap_or(0.0);
+                let on_path = f.on_path || errors.l_m.abs() < ON_PATH_L_M;
+                let pushed_off = on_path && errors.l_m.abs() > self.config.follow_replan_l_m;
+                let mut window = f.window;
+                let mut stalled = false;
+                if t_s - window.0 >= 5.0 {
+                    let mean = (errors.s_m - window.1) / (t_s - window.0);
+                    stalled = mean * v2.signum() < 0.5 * v2.abs();
+                    window = (t_s, errors.s_m);
+                }
+                if pushed_off || stalled {
+                    return self.begin(q, t_s);
+                }
+                let (_, direction) = follow_command(
+                    jac,
+                    errors,
+                    Some(f.direction),
+                    v2,
+                    self.config.follow_lambda_per_s,
+                    self.config.u_max_rad_s,
+                );
+                ArmPhase::Follow(FollowState {
+                    direction,
+                    on_path,
+                    window,
+                    ..*f
+                })
+            }
+        }
+    }
+
+    fn advance(
+        &self,
+        steer: &SteerState,
+        q: &[f64],
+        jac: &ArmJacobians,
+        errors: &ArmErrors,
+        t_s: f64,
+    ) -> ArmPhase {
+        let mut next = steer.clone();
+        let n = next.plan.segments.len();
+        while next.index < n {
+            let (_, done) = self.steering.command(
+                &next.plan.segments[next.index],
+                q,
+                self.config.period_s,
+                self.config.steer_gain,
+                self.config.tolerance_rad,
+            );
+            if !done {
+                if t_s - next.segment_started_s > next.segment_budget_s {
+                    // A move that does not finish (a plant that is not the model): start again.
+                    return self.begin(q, t_s);
+                }
+                return ArmPhase::Steer(Box::new(next));
+            }
+            next.index += 1;
+            next.segment_started_s = t_s;
+            // Entering the turn before the last move of θ2: re-aim it from the measurement.
+            if n == 5 && next.index == 2 {
+                let near = match next.plan.segments[2] {
+                    Segment::Joint1 { theta1_rad } => theta1_rad,
+                    Segment::Joint2 { alpha_rad, .. } => alpha_rad,
+                };
+                if let Some(alpha) =
+                    self.steering
+                        .reaim([q[0], q[1], q[2]], next.plan.target_rad, near)
+                {
+                    next.plan.segments[2] = Segment::Joint1 { theta1_rad: alpha };
+                    if let Segment::Joint2 { theta2_rad, .. } = next.plan.segments[3] {
+                        next.plan.segments[3] = Segment::Joint2 {
+                            theta2_rad,
+                            alpha_rad: alpha,
+                        };
+                    }
+                }
+            }
+            if let Some(s) = next.plan.segments.get(next.index) {
+                next.segment_budget_s = self.budget_s(s, q);
+            }
+        }
+        match next.after {
+            After::Local => ArmPhase::Local { since_s: t_s },
+            After::Follow { good_for_s } => {
+                let v2 = self.v2_m_s.unwrap_or(0.0);
+                let (_, direction) = follow_command(
+                    jac,
+                    errors,
+                    None,
+                    v2,
+                    self.config.follow_lambda_per_s,
+                    self.config.u_max_rad_s,
+                );
+                ArmPhase::Follow(FollowState {
+                    direction,
+                    started_s: t_s,
+                    good_for_s,
+                    on_path: false,
+                    window: (t_s, errors.s_m),
+                })
+            }
+        }
+    }
+}
