@@ -65,6 +65,9 @@ impl StrategyConfig {
     }
 }
 
+/// Targets planned to at most, per (re-)plan: bounds the cost of a planning tick.
+const MAX_CANDIDATES: usize = 60;
+
 /// Bounds that define "on the path" for the strategy's own decisions.
 const ON_PATH_L_M: f64 = 1e-3;
 const ON_PATH_THETA_RAD: f64 = 0.01;
@@ -518,10 +521,16 @@ impl Strategy {
             None => 0.6 * best_merit,
             Some(_) => best_merit - 5.0,
         };
-        let best = self
+        // At most MAX_CANDIDATES plans (about 3 µs each), spread over the good targets.
+        let good: Vec<&Target> = self
             .targets
             .iter()
             .filter(|t| t.merit >= threshold)
+            .collect();
+        let stride = good.len().div_ceil(MAX_CANDIDATES).max(1);
+        let best = good
+            .iter()
+            .step_by(stride)
             .map(|t| (self.steering.plan(from, t.q), t.merit))
             .min_by(|a, b| a.0.duration_s.total_cmp(&b.0.duration_s));
         let Some((plan, merit)) = best else {

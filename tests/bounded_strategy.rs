@@ -1,0 +1,168 @@
+//! The bounded-input arm strategy on the ideal engine, judged by the acceptance bounds: inputs
+//! |u1|, |u2| ≤ 3 rad/s; from the paper's start and from 200 seeded random configurations
+//! (θ uniform in [−π, π]³), within 30 s, with orientation |l_m| < 1 mm and |θ̃_m| < 0.01 rad
+//! until the end, without orientation |l_m| < 1 mm until the end of a 60 s run with mean
+//! ṡ ≥ 0.8·v2 after convergence. At least 95 % must pass, for the scenario's gear ratios and
+//! for those the physical robot's geometry gives; failures are listed. The same judge applied
+//! to the paper's laws alone under the same bound must fail often (they stall at singular
+//! configurations, DESIGN.md §3), which shows the criteria bite. Continuous mode (controller
+//! inside the integrator) is checked on a subset.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use dnmm_engine::{Criteria, RunOptions, Summary, SummarySink, TickSink};
+use dnmm_ideal::{IdealEngine, IdealMode};
+use std::f64::consts::PI;
+
+/// The gear ratios of the physical robot's default geometry (`dnmm inspect`).
+const PHYSICAL_RATIOS: &str = "arm.gear_ratios=[0.29336309972624547, 0.5867261994524916]";
+
+/// Seeded uniform draws in [−π, π) (SplitMix64).
+fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {
+    let mut state = seed;
+    let mut next = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        -PI + 2.0 * PI * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    (0..count).map(|_| [next(), next(), next()]).collect()
+}
+
+/// Runs one start on the ideal engine and says whether it meets the acceptance bounds.
+fn judge(scenario: &str, overrides: &[String], q0: [f64; 3], continuous: bool) -> (bool, Summary) {
+    let (name, text) = dnmm_scenario::builtin(scenario).unwrap();
+    let mut all = overrides.to_vec();
+    all.push(format!(
+        "arm.initial_joints_rad=[{:?}, {:?}, {:?}]",
+        q0[0], q0[1], q0[2]
+    ));
+    if continuous {
+        all.push("ideal.mode=\"continuous\"".into());
+        all.push("ideal.rtol=1e-8".into());
+        all.push("ideal.atol=1e-10".into());
+    }
+    let s = dnmm_scenario::load_str(&name, text, &all).unwrap();
+    let built = s.build(&name).unwrap();
+    let with_orientation = matches!(
+        built.controller.arm_law(),
+        dnmm_control::ArmLaw::Orientation { .. }
+    );
+    let mode = if continuous {
+        IdealMode::Continuous {
+            rtol: 1e-8,
+            atol: 1e-10,
+        }
+    } else {
+        IdealMode::Sampled { substeps: 1 }
+    };
+    let mut engine = IdealEngine::new(
+        built.controller.arm().clone(),
+        built.initial_pose,
+        &built.initial_joints_rad,
+        mode,
+    )
+    .unwrap();
+    let mut sink = SummarySink::new(vec![Criteria::ideal(with_orientation)]);
+    let options = RunOptions {
+        duration_s: s.simulation.duration_s,
+        control_period_s: s.simulation.control_period_s,
+    };
+    let report = dnmm_engine::run(
+        &mut [&mut engine],
+        &built.controller,
+        &options,
+        &mut sink as &mut dyn TickSink,
+    )
+    .unwrap();
+    let summary = sink.summaries().remove(0);
+    let r = &report.engines[0];
+    let bounded = r.peak_u_rad_s.iter().all(|u| *u <= 3.0 + 1e-9);
+    let on_time = summary.arm_converged_s.is_some_and(|t| t <= 30.0);
+    let moving = with_orientation
+        || summary
+            .arm_mean_s_rate_m_s
+            .is_some_and(|v| v >= 0.8 * s.arm.controller.v2_m_s);
+    (r.stop.is_none() && bounded && on_time && moving, summary)
+}
+
+/// Share of the starts that pass, and the failures.
+fn acceptance(
+    scenario: &str,
+    overrides: &[String],
+    starts: &[[f64; 3]],
+    continuous: bool,
+) -> (f64, Vec<String>) {
+    let mut failures = Vec::new();
+    for (k, q0) in starts.iter().enumerate() {
+        let (ok, s) = judge(scenario, overrides, *q0, continuous);
+        if !ok {
+            failures.push(format!(
+                "start {k} {q0:?}: converged since {:?} s, final l_m {:.2e} m, θ̃_m {:.2e} rad, mean ṡ {:?} m/s",
+                s.arm_converged_s, s.arm_final[0], s.arm_final[1], s.arm_mean_s_rate_m_s
+            ));
+        }
+    }
+    (1.0 - failures.len() as f64 / starts.len() as f64, failures)
+}
+
+fn durations(scenario: &str) -> String {
+    let d = if scenario.contains("no-orientation") {
+        60.0
+    } else {
+        30.0
+    };
+    format!("simulation.duration_s={d:?}")
+}
+
+#[test]
+fn the_strategy_converges_from_the_paper_start_and_from_random_starts() {
+    let paper_start = [0.0, 0.6732, -PI / 3.0];
+    let random = starts(200, 20_261_213);
+    for scenario in ["bounded-orientation", "bounded-no-orientation"] {
+        for ratios in [None, Some(PHYSICAL_RATIOS)] {
+            let mut overrides = vec![durations(scenario)];
+            overrides.extend(ratios.map(str::to_owned));
+            let (ok, s) = judge(scenario, &overrides, paper_start, false);
+            assert!(ok, "{scenario} {ratios:?}, paper start: {s:?}");
+            let (share, failures) = acceptance(scenario, &overrides, &random, false);
+            eprintln!(
+                "{scenario} {ratios:?}: {:.1} % of 200 starts converge; failures: {failures:#?}",
+                100.0 * share
+            );
+            assert!(
+                share >= 0.95,
+                "{scenario} {ratios:?}: {share}: {failures:#?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn continuous_mode_converges_too() {
+    let random = starts(20, 7);
+    for scenario in ["bounded-orientation", "bounded-no-orientation"] {
+        let overrides = vec![durations(scenario)];
+        let (share, failures) = acceptance(scenario, &overrides, &random, true);
+        assert!(share >= 0.95, "{scenario}: {share}: {failures:#?}");
+    }
+}
+
+#[test]
+fn the_paper_laws_alone_fail_often_under_the_same_bound() {
+    let random = starts(100, 20_261_213);
+    for scenario in ["bounded-orientation", "bounded-no-orientation"] {
+        let overrides = vec![durations(scenario), "arm.strategy.kind=\"paper\"".into()];
+        let (share, _) = acceptance(scenario, &overrides, &random, false);
+        eprintln!(
+            "{scenario}, paper law alone: {:.0} % converge",
+            100.0 * share
+        );
+        assert!(
+            share < 0.8,
+            "{scenario}: the paper law alone passed {share}"
+        );
+    }
+}
