@@ -22,6 +22,8 @@ pub struct Cli {
 enum Command {
     /// Run a scenario (the default command: `dnmm` alone runs the built-in paper scenario).
     Run(RunArgs),
+    /// Run the paper's experiments on both engines and write figures 6–13 and a table.
+    Report(crate::figures::ReportArgs),
     /// Run a scenario many times over a grid or random draws of fields; one summary row per run.
     Sweep(crate::sweep::SweepArgs),
     /// Check a scenario file (and overrides) without running it.
@@ -147,6 +149,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
         }),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Sweep(args)) => crate::sweep::sweep(&args),
+        Some(Command::Report(args)) => crate::figures::report(&args),
         Some(Command::Inspect { scenario, json }) => {
             let (name, mut s) = load_scenario(&scenario)?;
             let engine = physical_engine(&name, &mut s)?;

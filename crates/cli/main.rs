@@ -5,6 +5,7 @@
 //! output could not be written; 2 bad input (scenario file, override, flag).
 
 mod cli;
+mod figures;
 mod progress;
 mod report;
 mod stream;
