@@ -31,12 +31,13 @@ fn constant_wheel_rates_drive_a_circle_of_radius_v_over_omega() {
     for (v, omega) in [(0.5, 0.5), (1.0, 0.25), (1.0, -1.0)] {
         let settings = SolverSettings::default();
         let mut world = new_world(&settings, [0.0, 0.0, -9.81]);
-        let platform = Platform::build(&mut world, PlatformSpec::default(), 0.0, 0.0, 0.3);
+        let mut platform = Platform::build(&mut world, PlatformSpec::default(), 0.0, 0.0, 0.3);
         platform.drive(&mut world, v, omega);
         let dt = settings.dt_s;
         let (mut path, mut max_lateral, mut max_tilt, mut theta) =
             (Vec::new(), 0.0_f64, 0.0_f64, 0.3);
         for k in 1..=((2.0 * std::f64::consts::TAU / omega.abs()) / dt) as usize {
+            platform.step_servos(&mut world);
             world.step();
             let [x, y, th] = platform.pose(&world, theta);
             theta = th;

@@ -1,8 +1,9 @@
 //! The physical arm on a fixed base under open-loop inputs, against the ideal model (3)–(4)
 //! with the gear ratios its geometry gives:
-//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant] [trace]`,
+//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1] [trace | trace-interval-in-steps]`,
 //! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
-//! friction=… motor_gain=… motor_torque=…` to change the mechanism. Prints the RMS joint-angle difference over 10 s and the
+//! friction=… motor_gain=… motor_torque=… motor_integral=… spring=…`
+//! to change the mechanism, `contact_hz=… dt=…` for the solver. Prints the RMS joint-angle difference over 10 s and the
 //! cost per physics step.
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -23,7 +24,23 @@ fn main() {
         pgs_iterations: num(2, defaults.pgs_iterations as f64) as usize,
         ..defaults
     };
+    let contact_hz = named
+        .iter()
+        .find_map(|a| a.strip_prefix("contact_hz=").and_then(|v| v.parse().ok()));
+    let dt_s = named
+        .iter()
+        .find_map(|a| a.strip_prefix("dt=").and_then(|v| v.parse().ok()));
+    let settings = SolverSettings {
+        contact_hz: contact_hz.unwrap_or(settings.contact_hz),
+        dt_s: dt_s.unwrap_or(settings.dt_s),
+        ..settings
+    };
+    let named: Vec<String> = named
+        .into_iter()
+        .filter(|a| !a.starts_with("contact_hz=") && !a.starts_with("dt="))
+        .collect();
     let constant = args.get(3).is_some_and(|a| a == "constant");
+    let only_u1 = args.get(3).is_some_and(|a| a == "u1");
     let mut world = new_world(&settings, [0.0, 0.0, -gravity]);
     let base = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
     // K_0: x forward, y up, z = n̂ = −Y.
@@ -51,6 +68,8 @@ fn main() {
             "friction" => spec.friction = v,
             "motor_gain" => spec.motor_gain_n_m_s = v,
             "motor_torque" => spec.motor_max_torque_n_m = v,
+            "motor_integral" => spec.motor_integral_n_m_rad = v,
+            "spring" => spec.spring_n_m = v,
             _ => panic!("unknown parameter {k}"),
         }
     }
@@ -74,7 +93,11 @@ fn main() {
         } else {
             ArmInput {
                 u1_rad_s: (1.3 * t).sin(),
-                u2_rad_s: 2.0 * (0.7 * t + 0.5).sin(),
+                u2_rad_s: if only_u1 {
+                    0.0
+                } else {
+                    2.0 * (0.7 * t + 0.5).sin()
+                },
             }
         }
     };
@@ -85,6 +108,7 @@ fn main() {
     for k in 0..steps {
         let cmd = u(k as f64 * dt);
         arm.drive(&mut world, cmd.u1_rad_s, cmd.u2_rad_s);
+        arm.step_servos(&mut world);
         world.step();
         // The ideal arm under the same held input, RK4.
         let f = |q: &[f64; 3]| {
@@ -106,7 +130,8 @@ fn main() {
         for i in 0..3 {
             sq[i] += (phys[i] - ideal[i]).powi(2);
         }
-        if args.get(4).is_some() && k % 500 == 499 {
+        let every = args.get(4).map(|a| a.parse::<usize>().unwrap_or(500));
+        if every.is_some_and(|e| k % e == e - 1) {
             println!(
                 "t {:.1}: θ phys {:?} ideal {:?}",
                 (k + 1) as f64 * dt,
@@ -115,6 +140,34 @@ fn main() {
                     .collect::<Vec<_>>(),
                 ideal.map(|v| (v * 1e3).round() / 1e3)
             );
+            let forces: Vec<String> = arm
+                .contact_readings(&world)
+                .iter()
+                .map(|r| format!("{:.0}", r.normal_force_n))
+                .collect();
+            println!("  contact forces (N): {}", forces.join(" "));
+            let slips: Vec<String> = arm
+                .contact_readings(&world)
+                .iter()
+                .map(|r| format!("{:.1}", r.slip_m_s * 1e3))
+                .collect();
+            println!("  contact slips (mm/s): {}", slips.join(" "));
+            let springs: Vec<String> = world
+                .impulse_joints
+                .iter()
+                .filter_map(|(_, j)| {
+                    let m = j.data.motor(JointAxis::LinX)?;
+                    let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
+                    let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
+                    let x = (f2.translation - f1.translation).dot(f1.rotation * Vector::X);
+                    Some(format!(
+                        "{:.1}mm/{:.0}N",
+                        x * 1e3,
+                        m.stiffness * (m.target_pos - x)
+                    ))
+                })
+                .collect();
+            println!("  spring travel/force: {}", springs.join(" "));
         }
     }
     let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());
@@ -130,7 +183,7 @@ fn main() {
         "gravity {gravity} m/s², {} substeps, {} PGS, {} inputs: RMS joint-angle difference {:.2}°, {:.2}°, {:.2}°; {:.1} µs per physics step",
         settings.substeps,
         settings.pgs_iterations,
-        if constant { "constant" } else { "sinusoidal" },
+        args.get(3).map_or("sine", String::as_str),
         rms[0],
         rms[1],
         rms[2],

@@ -28,7 +28,7 @@
 //! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
 
 use crate::convert::{from_rapier, to_rapier};
-use crate::parts::{ContactReading, contact_reading};
+use crate::parts::{ContactReading, Servo, contact_reading};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
@@ -69,6 +69,9 @@ pub struct ArmSpec {
     pub motor_gain_n_m_s: f64,
     /// Torque limit of the two arm motors (N·m).
     pub motor_max_torque_n_m: f64,
+    /// Integral gain of the two arm servos' PI velocity loops (N·m per rad of lag behind the
+    /// integrated command); 0 makes them plain velocity motors. See [`Servo`].
+    pub motor_integral_n_m_rad: f64,
 }
 
 impl ArmSpec {
@@ -98,6 +101,7 @@ impl ArmSpec {
             mount_kg: 0.5,
             motor_gain_n_m_s: 50.0,
             motor_max_torque_n_m: 50.0,
+            motor_integral_n_m_rad: 1_000.0,
         }
     }
 }
@@ -153,6 +157,8 @@ pub struct Arm {
     last_angles: Vec<f64>,
     /// Spring preload targets per mount (for inventories): (name, force in N).
     pub springs: Vec<(String, f64)>,
+    /// The two arm servos: joint 1 (u1) and the first input wheel (u2).
+    pub servos: [Servo; 2],
 }
 
 /// The spin axis of a wheel's cylindrical joint (see `Builder::mounted_wheel`).
@@ -722,11 +728,26 @@ impl Arm {
         let (input_mount, input_wheel, input_joint) =
             first_input.unwrap_or((placement.base, placement.base, joints[0]));
         let Builder {
+            world,
             bodies,
             contacts,
             springs,
             ..
         } = b;
+        let servo = |joint, axis| {
+            Servo::new(
+                world,
+                joint,
+                axis,
+                spec.motor_gain_n_m_s,
+                spec.motor_integral_n_m_rad,
+                spec.motor_max_torque_n_m,
+            )
+        };
+        let servos = [
+            servo(joints[0], JointAxis::AngX),
+            servo(input_joint, INPUT_SPIN_AXIS),
+        ];
         Self {
             spec,
             links,
@@ -743,14 +764,15 @@ impl Arm {
             base_from_k0: placement.base_from_k0,
             last_angles: placement.joints_rad.clone(),
             springs,
+            servos,
         }
     }
 
     /// Assembly: with the passive joints clamped (fixed joints, not motors) and the two arm
-    /// motors at rest, steps the world until the preload springs have pressed every wheel into
-    /// its partner, then removes the clamps. Without it the springs' first push kicks the
-    /// passive joints by tenths of a radian at t = 0. Run before the simulation clock starts.
-    pub fn assemble(&self, world: &mut PhysicsWorld, steps: usize) {
+    /// servos holding their angles, steps the world until the preload springs have pressed every
+    /// wheel into its partner, then removes the clamps. Without it the springs' first push kicks
+    /// the passive joints by tenths of a radian at t = 0. Run before the simulation clock starts.
+    pub fn assemble(&mut self, world: &mut PhysicsWorld, steps: usize) {
         self.drive(world, 0.0, 0.0);
         let mut clamps = Vec::new();
         for pair in self.links.windows(2) {
@@ -770,6 +792,7 @@ impl Arm {
             );
         }
         for _ in 0..steps {
+            self.step_servos(world);
             world.step();
         }
         for c in clamps {
@@ -777,16 +800,21 @@ impl Arm {
         }
     }
 
-    /// Sets the two arm motors: joint 1 rate u1 and the first input wheel's rate u2 (rad/s).
-    pub fn drive(&self, world: &mut PhysicsWorld, u1_rad_s: f64, u2_rad_s: f64) {
-        for (joint, axis, rate) in [
-            (self.joints[0], JointAxis::AngX, u1_rad_s),
-            (self.input_joint, INPUT_SPIN_AXIS, u2_rad_s),
-        ] {
-            if let Some(j) = world.impulse_joints.get_mut(joint, true) {
-                j.data
-                    .set_motor_velocity(axis, rate as f32, self.spec.motor_gain_n_m_s as f32);
-            }
+    /// Commands the two arm servos: joint 1 rate u1 and the first input wheel's rate u2
+    /// (rad/s). Takes effect at once (the motors' target rates are rewritten); the integral
+    /// action advances in [`Arm::step_servos`].
+    pub fn drive(&mut self, world: &mut PhysicsWorld, u1_rad_s: f64, u2_rad_s: f64) {
+        for (servo, rate) in self.servos.iter_mut().zip([u1_rad_s, u2_rad_s]) {
+            servo.command(rate);
+            servo.update(world, 0.0);
+        }
+    }
+
+    /// One servo update of both arm drives; call before every physics step.
+    pub fn step_servos(&mut self, world: &mut PhysicsWorld) {
+        let dt = f64::from(world.integration_parameters.dt);
+        for servo in &mut self.servos {
+            servo.update(world, dt);
         }
     }
 

@@ -105,7 +105,7 @@ impl PhysicalEngine {
     #[must_use]
     pub fn new(spec: PhysicalSpec, pose: PlatformPose, joints_rad: &[f64]) -> Self {
         let mut world = new_world(&spec.solver, [0.0, 0.0, -spec.gravity_m_s2]);
-        let platform = Platform::build(
+        let mut platform = Platform::build(
             &mut world,
             spec.platform,
             pose.x_m,
@@ -117,8 +117,13 @@ impl PhysicalEngine {
             base_from_k0: chassis_from_k0(&spec.mount, spec.platform.wheel_radius_m),
             joints_rad: joints_rad.to_vec(),
         };
-        let arm = Arm::build(&mut world, spec.arm.clone(), &placement);
+        let mut arm = Arm::build(&mut world, spec.arm.clone(), &placement);
+        platform.drive(&mut world, 0.0, 0.0);
         arm.assemble(&mut world, ASSEMBLY_STEPS);
+        // The wheels rolled a little while the arm settled: hold where they are now.
+        for servo in &mut platform.servos {
+            servo.reset(&world);
+        }
         // Mass properties are otherwise only filled in at the first step.
         let PhysicsWorld {
             bodies, colliders, ..
@@ -144,7 +149,6 @@ impl PhysicalEngine {
         }
         let n = joints_rad.len();
         // After assembly: what the sensors read now is the state at t = 0.
-        let mut arm = arm;
         let [x, y, th] = platform.pose(&world, pose.theta_rad);
         let joints = arm.joint_angles(&world, platform.chassis);
         let sensors = Sensors {
@@ -419,6 +423,8 @@ impl Engine for PhysicalEngine {
         let h = f64::from(self.world.integration_parameters.dt);
         let steps = (dt_s / h).round().max(1.0) as u64;
         for _ in 0..steps {
+            self.platform.step_servos(&mut self.world);
+            self.arm.step_servos(&mut self.world);
             self.world.step();
             self.t_s += h;
             self.read_sensors();

@@ -6,7 +6,7 @@
 //! contact, which Rapier resolves exactly (a cylinder's rim would be an edge contact). The
 //! casters sit on spherical joints (ball transfer units) and roll in any direction.
 
-use crate::parts::{ContactReading, contact_reading};
+use crate::parts::{ContactReading, Servo, contact_reading};
 use nalgebra::Vector3;
 use rapier3d::prelude::*;
 
@@ -37,6 +37,9 @@ pub struct PlatformSpec {
     pub motor_gain_n_m_s: f64,
     /// Torque limit of the wheel motors (N·m).
     pub motor_max_torque_n_m: f64,
+    /// Integral gain of the wheel servos' PI velocity loops (N·m per rad of lag behind the
+    /// integrated command); 0 makes them plain velocity motors. See [`Servo`].
+    pub motor_integral_n_m_rad: f64,
 }
 
 impl Default for PlatformSpec {
@@ -54,6 +57,7 @@ impl Default for PlatformSpec {
             caster_friction: 0.5,
             motor_gain_n_m_s: 20.0,
             motor_max_torque_n_m: 30.0,
+            motor_integral_n_m_rad: 200.0,
         }
     }
 }
@@ -79,6 +83,8 @@ pub struct Platform {
     pub casters: [RigidBodyHandle; 2],
     /// Their colliders.
     pub caster_colliders: [ColliderHandle; 2],
+    /// The wheel servos (left, right), on `wheel_joints`.
+    pub servos: [Servo; 2],
 }
 
 /// Collision group of the ground.
@@ -189,6 +195,16 @@ impl Platform {
             );
             casters.push((caster, collider));
         }
+        let servos = [0, 1].map(|i| {
+            Servo::new(
+                world,
+                wheels[i].2,
+                JointAxis::AngX,
+                spec.motor_gain_n_m_s,
+                spec.motor_integral_n_m_rad,
+                spec.motor_max_torque_n_m,
+            )
+        });
         Self {
             spec,
             ground,
@@ -199,25 +215,29 @@ impl Platform {
             wheel_joints: [wheels[0].2, wheels[1].2],
             casters: [casters[0].0, casters[1].0],
             caster_colliders: [casters[0].1, casters[1].1],
+            servos,
         }
     }
 
     /// Sets the wheel motors for platform velocities (v, ω): rates (v ∓ ω b/2)/r.
-    pub fn drive(&self, world: &mut PhysicsWorld, v_m_s: f64, omega_rad_s: f64) {
+    pub fn drive(&mut self, world: &mut PhysicsWorld, v_m_s: f64, omega_rad_s: f64) {
         let half_b = 0.5 * self.spec.wheel_separation_m;
         let r = self.spec.wheel_radius_m;
         let rates = [
             (v_m_s - omega_rad_s * half_b) / r,
             (v_m_s + omega_rad_s * half_b) / r,
         ];
-        for (joint, rate) in self.wheel_joints.iter().zip(rates) {
-            if let Some(j) = world.impulse_joints.get_mut(*joint, true) {
-                j.data.set_motor_velocity(
-                    JointAxis::AngX,
-                    rate as f32,
-                    self.spec.motor_gain_n_m_s as f32,
-                );
-            }
+        for (servo, rate) in self.servos.iter_mut().zip(rates) {
+            servo.command(rate);
+            servo.update(world, 0.0);
+        }
+    }
+
+    /// One servo update of both wheel drives; call before every physics step.
+    pub fn step_servos(&mut self, world: &mut PhysicsWorld) {
+        let dt = f64::from(world.integration_parameters.dt);
+        for servo in &mut self.servos {
+            servo.update(world, dt);
         }
     }
 

@@ -90,10 +90,13 @@ pub struct PlatformPhysical {
     pub caster_mass_kg: f64,
     /// Caster friction coefficient.
     pub caster_friction: f64,
-    /// Wheel motor velocity gain (N·m per rad/s).
+    /// Wheel servo proportional gain K_p (N·m per rad/s of rate error).
     pub motor_gain_n_m_s: f64,
-    /// Wheel motor torque limit (N·m).
+    /// Wheel servo torque limit (N·m).
     pub motor_max_torque_n_m: f64,
+    /// Wheel servo integral gain K_i (N·m per rad of lag behind the integrated command);
+    /// 0: a plain velocity motor.
+    pub motor_integral_n_m_rad: f64,
 }
 
 impl Default for PlatformPhysical {
@@ -112,6 +115,7 @@ impl Default for PlatformPhysical {
             caster_friction: p.caster_friction,
             motor_gain_n_m_s: p.motor_gain_n_m_s,
             motor_max_torque_n_m: p.motor_max_torque_n_m,
+            motor_integral_n_m_rad: p.motor_integral_n_m_rad,
         }
     }
 }
@@ -148,10 +152,14 @@ pub struct ArmPhysical {
     pub part_mass_kg: f64,
     /// Mass of each spring mount (kg).
     pub mount_mass_kg: f64,
-    /// Arm motor velocity gain (N·m per rad/s).
+    /// Arm servo (joint 1 and gear 1's input wheel) proportional gain K_p (N·m per rad/s of
+    /// rate error).
     pub motor_gain_n_m_s: f64,
-    /// Arm motor torque limit (N·m).
+    /// Arm servo torque limit (N·m).
     pub motor_max_torque_n_m: f64,
+    /// Arm servo integral gain K_i (N·m per rad of lag behind the integrated command); 0: a
+    /// plain velocity motor.
+    pub motor_integral_n_m_rad: f64,
 }
 
 impl Default for ArmPhysical {
@@ -174,6 +182,7 @@ impl Default for ArmPhysical {
             mount_mass_kg: a.mount_kg,
             motor_gain_n_m_s: a.motor_gain_n_m_s,
             motor_max_torque_n_m: a.motor_max_torque_n_m,
+            motor_integral_n_m_rad: a.motor_integral_n_m_rad,
         }
     }
 }
@@ -270,6 +279,7 @@ impl crate::types::Scenario {
             positive(f, v)?;
         }
         non_negative("platform.wheel_friction", pl.wheel_friction)?;
+        non_negative("platform.motor_integral_n_m_rad", pl.motor_integral_n_m_rad)?;
         non_negative("platform.caster_friction", pl.caster_friction)?;
         if pl.caster_radius_m > pl.wheel_radius_m {
             return Err(bad(
@@ -314,6 +324,7 @@ impl crate::types::Scenario {
             ("arm.gear_preload_n", a.gear_preload_n),
             ("arm.drive_preload_n", a.drive_preload_n),
             ("arm.friction", a.friction),
+            ("arm.motor_integral_n_m_rad", a.motor_integral_n_m_rad),
         ] {
             non_negative(f, v)?;
         }
@@ -368,6 +379,7 @@ impl crate::types::Scenario {
                 caster_friction: pl.caster_friction,
                 motor_gain_n_m_s: pl.motor_gain_n_m_s,
                 motor_max_torque_n_m: pl.motor_max_torque_n_m,
+                motor_integral_n_m_rad: pl.motor_integral_n_m_rad,
             },
             arm: ArmSpec {
                 link_lengths_m: self.arm.link_lengths_m.clone(),
@@ -387,6 +399,7 @@ impl crate::types::Scenario {
                 mount_kg: a.mount_mass_kg,
                 motor_gain_n_m_s: a.motor_gain_n_m_s,
                 motor_max_torque_n_m: a.motor_max_torque_n_m,
+                motor_integral_n_m_rad: a.motor_integral_n_m_rad,
             },
             mount,
             guard: Guard {
