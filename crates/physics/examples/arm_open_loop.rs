@@ -1,11 +1,11 @@
 //! The physical arm on a fixed base under open-loop inputs, against the ideal model (3)–(4)
 //! with the gear ratios its geometry gives:
-//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1] [trace | trace-interval-in-steps]`,
+//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1|hold] [trace | trace-interval-in-steps]`,
 //! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
 //! friction=… motor_gain=… motor_torque=… motor_integral=… spring=…`
 //! to change the mechanism, `contact_hz=… dt=…` for the solver. Prints the RMS joint-angle difference over 10 s and the
 //! cost per physics step.
-#![allow(missing_docs, clippy::unwrap_used)]
+#![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
 use dnmm_control::{ArmGeometry, ArmInput};
 use dnmm_physics::arm::{Arm, ArmPlacement, ArmSpec};
@@ -41,6 +41,7 @@ fn main() {
         .collect();
     let constant = args.get(3).is_some_and(|a| a == "constant");
     let only_u1 = args.get(3).is_some_and(|a| a == "u1");
+    let hold = args.get(3).is_some_and(|a| a == "hold");
     let mut world = new_world(&settings, [0.0, 0.0, -gravity]);
     let base = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
     // K_0: x forward, y up, z = n̂ = −Y.
@@ -85,7 +86,12 @@ fn main() {
     arm.assemble(&mut world, dnmm_physics::engine::ASSEMBLY_STEPS);
     let geometry = ArmGeometry::new(links, arm.gear_ratios.clone()).unwrap();
     let u = |t: f64| {
-        if constant {
+        if hold {
+            ArmInput {
+                u1_rad_s: 0.0,
+                u2_rad_s: 0.0,
+            }
+        } else if constant {
             ArmInput {
                 u1_rad_s: 0.0,
                 u2_rad_s: 1.0,
@@ -168,6 +174,15 @@ fn main() {
                 })
                 .collect();
             println!("  spring travel/force: {}", springs.join(" "));
+            let spins: Vec<String> = arm
+                .bodies
+                .iter()
+                .map(|b| {
+                    let w = world.bodies[b.handle].angvel();
+                    format!("{}: ({:.2} {:.2} {:.2})", b.name, w.x, w.y, w.z)
+                })
+                .collect();
+            println!("  angvel (world, rad/s): {}", spins.join(", "));
         }
     }
     let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());
