@@ -22,8 +22,12 @@
 //!   spheres; W2 drives, through a second bevel pair, a sphere D on link i+1 that slides along
 //!   joint i+1's axis: θ̇_{i+1} ∝ ω_OWs.
 //! - Every contact is preloaded by exactly one constant-target spring on a one-axis mount (the
-//!   cosine shaft towards its ball, later balls up into their input wheel, D into W2); the last
-//!   gear needs no cosine wheel.
+//!   cosine shaft towards its ball, later balls up into their input wheel, the sine shaft along
+//!   its own axis into the sine wheel, D into W2); the last gear needs no cosine wheel. A mount
+//!   whose travel has a component along a rolling direction of its body lets the load slide the
+//!   body instead of turning it (a leak: the sine shaft's first mount, normal to its axis, let
+//!   joint i+1 fall under gravity by pushing the shaft along its spring); the sine shaft's
+//!   travel along its axis is normal to every rolling direction on it.
 //!
 //! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
 
@@ -384,6 +388,46 @@ impl Builder<'_> {
     }
 }
 
+impl Builder<'_> {
+    /// A shaft spinning about `axis_link` at `center_link`, held by one cylindrical joint whose
+    /// travel is along the spin axis itself, where a constant-target spring pushes it with
+    /// `force_n` (signed along `axis_link`). Sliding along its own axis moves none of the
+    /// shaft's contact points along a rolling direction (those are all normal to the axis), so
+    /// the preload mount cannot stand in for a rolling contact.
+    fn axial_shaft(
+        &mut self,
+        name: &str,
+        link: RigidBodyHandle,
+        world_from_link: &Isometry3<f64>,
+        center_link: Vector3<f64>,
+        axis_link: Vector3<f64>,
+        force_n: f64,
+        mass: MassProperties,
+    ) -> RigidBodyHandle {
+        let axis = axis_link.normalize();
+        let any = if axis.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let side = axis.cross(&any).normalize();
+        let basis = UnitQuaternion::from_matrix(&nalgebra::Matrix3::from_columns(&[
+            axis,
+            side,
+            axis.cross(&side),
+        ]));
+        let pose = world_from_link * Translation3::from(center_link);
+        let shaft = self.body(name.to_owned(), &pose, mass);
+        let locked = JointAxesMask::LIN_Y
+            | JointAxesMask::LIN_Z
+            | JointAxesMask::ANG_Y
+            | JointAxesMask::ANG_Z;
+        self.spring_joint(link, shaft, center_link, basis, locked, force_n, 0.05);
+        self.springs.push((format!("{name} spring"), force_n.abs()));
+        shaft
+    }
+}
+
 /// What [`Arm::build`] needs to know about where the arm sits.
 pub struct ArmPlacement {
     /// The body the arm is mounted on (the chassis).
@@ -649,14 +693,16 @@ impl Arm {
             let shaft_center = 0.5 * (w1 + w2);
             let u1 = (w1 - o_center).normalize();
             let u2 = (w2 - d_center).normalize();
-            // The shaft's mount presses W1 towards the sine wheel and W2 towards D.
-            let (_, shaft, _) = b.mounted_wheel(
+            // The shaft's mount pushes it along its axis: W1 into the sine wheel (its contact
+            // normal has an axial part, a bevel pair); D's own spring presses it into W2.
+            let axial = u1.dot(&axis);
+            let shaft = b.axial_shaft(
                 &format!("gear {gear} sine shaft"),
                 out_link,
                 &world_from_out,
                 shaft_center,
                 axis,
-                (u1, -fd),
+                -fd / axial.abs().max(0.2) * axial.signum(),
                 shaft_mass(spec.part_kg * 3.0, (w2 - w1).norm(), 0.005, axis),
             );
             let w1_collider = b.sphere(shaft, w1 - shaft_center, r_w1, group_w1);
