@@ -394,6 +394,7 @@ impl Builder<'_> {
     /// `force_n` (signed along `axis_link`). Sliding along its own axis moves none of the
     /// shaft's contact points along a rolling direction (those are all normal to the axis), so
     /// the preload mount cannot stand in for a rolling contact.
+    #[allow(clippy::too_many_arguments)]
     fn axial_shaft(
         &mut self,
         name: &str,
