@@ -6,37 +6,17 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use std::net::{TcpListener, TcpStream};
+mod common;
+
+use common::{BIN, free_port, serve_web_viewer};
+use std::net::TcpStream;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
 
 #[test]
 fn the_run_finishes_and_keeps_its_csv_when_the_viewer_goes_away() {
     let (port, web_port) = (free_port(), free_port());
-    let mut viewer = Command::new(BIN)
-        .args(["run", "--duration", "0.01", "--quiet"])
-        .args([
-            "--grpc-port",
-            &port.to_string(),
-            "--web-port",
-            &web_port.to_string(),
-        ])
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut viewer = serve_web_viewer(web_port, port, "0.01");
     let started = Instant::now();
     while TcpStream::connect(("127.0.0.1", port)).is_err() {
         assert!(

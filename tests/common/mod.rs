@@ -2,7 +2,8 @@
 
 #![allow(dead_code, clippy::expect_used)]
 
-use std::process::{Command, Output};
+use std::net::TcpListener;
+use std::process::{Child, Command, Output, Stdio};
 
 /// The binary under test.
 pub const BIN: &str = env!("CARGO_BIN_EXE_dnmm");
@@ -27,4 +28,28 @@ pub fn dnmm(args: &[&str]) -> Output {
 /// The standard error of a run, as text.
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A port nobody listens on right now.
+pub fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port")
+}
+
+/// Starts `dnmm run` for `duration_s` with no display and no viewer around, so that it serves
+/// the bundled web viewer on `web_port` and the recording on `grpc_port`, and keeps serving
+/// after the run. Stdout is piped (it prints the URL), stderr dropped.
+pub fn serve_web_viewer(web_port: u16, grpc_port: u16, duration_s: &str) -> Child {
+    Command::new(BIN)
+        .args(["run", "--duration", duration_s])
+        .args(["--web-port", &web_port.to_string()])
+        .args(["--grpc-port", &grpc_port.to_string()])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("the binary starts")
 }

@@ -104,19 +104,14 @@ impl Steering {
             }
         };
         let dc = to[1].cos() - from[1].cos();
-        if d3.abs() < 1e-12 {
-            // θ3 is already right: move θ2 with θ1 at ±π/2 (k = 0), the fastest way.
-            let alpha = self.alpha_for_slope(0.0, from[0]);
-            consider(vec![
-                Segment::Joint1 { theta1_rad: alpha },
-                Segment::Joint2 {
-                    theta2_rad: to[1],
-                    alpha_rad: alpha,
-                },
-                Segment::Joint1 { theta1_rad: to[0] },
-            ]);
-        } else if dc.abs() > 1e-3 {
-            let alpha = self.alpha_for_slope(-d3 / dc, from[0]);
+        // A direct move; when θ3 is already right, with θ1 at ±π/2 (k = 0), the fastest way.
+        let direct = if d3.abs() < 1e-12 {
+            Some(0.0)
+        } else {
+            (dc.abs() > 1e-3).then(|| -d3 / dc)
+        };
+        if let Some(k) = direct {
+            let alpha = self.alpha_for_slope(k, from[0]);
             consider(vec![
                 Segment::Joint1 { theta1_rad: alpha },
                 Segment::Joint2 {

@@ -376,15 +376,38 @@ impl Builder<'_> {
             spin,
             travel.cross(&spin),
         ]));
-        let pose = world_from_link * Translation3::from(center_link);
-        let wheel = self.body(name.to_owned(), &pose, mass);
+        // Spin about the frame's y, travel along its x.
         let locked = JointAxesMask::LIN_Y
             | JointAxesMask::LIN_Z
             | JointAxesMask::ANG_X
             | JointAxesMask::ANG_Z;
-        let j = self.spring_joint(link, wheel, center_link, basis, locked, force_n, 0.05);
-        self.springs.push((format!("{name} spring"), force_n.abs()));
+        let (wheel, j) = self.sprung_body(
+            name,
+            (link, world_from_link, center_link),
+            basis,
+            locked,
+            force_n,
+            mass,
+        );
         (link, wheel, j)
+    }
+
+    /// A body at `center_link` on `link`, joined by a joint of frame `basis` with the `locked`
+    /// axes fixed and a constant-target spring of `force_n` along the frame's x.
+    fn sprung_body(
+        &mut self,
+        name: &str,
+        (link, world_from_link, center_link): (RigidBodyHandle, &Isometry3<f64>, Vector3<f64>),
+        basis: UnitQuaternion<f64>,
+        locked: JointAxesMask,
+        force_n: f64,
+        mass: MassProperties,
+    ) -> (RigidBodyHandle, ImpulseJointHandle) {
+        let pose = world_from_link * Translation3::from(center_link);
+        let body = self.body(name.to_owned(), &pose, mass);
+        let j = self.spring_joint(link, body, center_link, basis, locked, force_n, 0.05);
+        self.springs.push((format!("{name} spring"), force_n.abs()));
+        (body, j)
     }
 }
 
@@ -417,15 +440,20 @@ impl Builder<'_> {
             side,
             axis.cross(&side),
         ]));
-        let pose = world_from_link * Translation3::from(center_link);
-        let shaft = self.body(name.to_owned(), &pose, mass);
+        // Spin about and travel along the frame's x: a cylindrical joint.
         let locked = JointAxesMask::LIN_Y
             | JointAxesMask::LIN_Z
             | JointAxesMask::ANG_Y
             | JointAxesMask::ANG_Z;
-        self.spring_joint(link, shaft, center_link, basis, locked, force_n, 0.05);
-        self.springs.push((format!("{name} spring"), force_n.abs()));
-        shaft
+        self.sprung_body(
+            name,
+            (link, world_from_link, center_link),
+            basis,
+            locked,
+            force_n,
+            mass,
+        )
+        .0
     }
 }
 
@@ -851,18 +879,12 @@ impl Arm {
     /// (rad/s). Takes effect at once (the motors' target rates are rewritten); the integral
     /// action advances in [`Arm::step_servos`].
     pub fn drive(&mut self, world: &mut PhysicsWorld, u1_rad_s: f64, u2_rad_s: f64) {
-        for (servo, rate) in self.servos.iter_mut().zip([u1_rad_s, u2_rad_s]) {
-            servo.command(rate);
-            servo.update(world, 0.0);
-        }
+        crate::parts::command_servos(&mut self.servos, world, &[u1_rad_s, u2_rad_s]);
     }
 
     /// One servo update of both arm drives; call before every physics step.
     pub fn step_servos(&mut self, world: &mut PhysicsWorld) {
-        let dt = f64::from(world.integration_parameters.dt);
-        for servo in &mut self.servos {
-            servo.update(world, dt);
-        }
+        crate::parts::step_servos(&mut self.servos, world);
     }
 
     /// Joint angles θ_1..θ_n (rad), unwrapped against the previous reading.

@@ -221,6 +221,22 @@ fn wrap_to_pi(a: f64) -> f64 {
     a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor()
 }
 
+/// Commands a set of servos (one rate each, rad/s); takes effect at once.
+pub fn command_servos(servos: &mut [Servo], world: &mut PhysicsWorld, rates_rad_s: &[f64]) {
+    for (servo, rate) in servos.iter_mut().zip(rates_rad_s) {
+        servo.command(*rate);
+        servo.update(world, 0.0);
+    }
+}
+
+/// One update of a set of servos over the world's step; call before every physics step.
+pub fn step_servos(servos: &mut [Servo], world: &mut PhysicsWorld) {
+    let dt = f64::from(world.integration_parameters.dt);
+    for servo in servos {
+        servo.update(world, dt);
+    }
+}
+
 /// Relative rotation angle of a joint about one of its angular axes, in (−π, π] (rad): the
 /// twist of frame 2 relative to frame 1 about that axis.
 #[must_use]

@@ -227,18 +227,12 @@ impl Platform {
             (v_m_s - omega_rad_s * half_b) / r,
             (v_m_s + omega_rad_s * half_b) / r,
         ];
-        for (servo, rate) in self.servos.iter_mut().zip(rates) {
-            servo.command(rate);
-            servo.update(world, 0.0);
-        }
+        crate::parts::command_servos(&mut self.servos, world, &rates);
     }
 
     /// One servo update of both wheel drives; call before every physics step.
     pub fn step_servos(&mut self, world: &mut PhysicsWorld) {
-        let dt = f64::from(world.integration_parameters.dt);
-        for servo in &mut self.servos {
-            servo.update(world, dt);
-        }
+        crate::parts::step_servos(&mut self.servos, world);
     }
 
     /// Pose of M: (x, y, heading θ) with θ unwrapped near `previous_theta_rad`.
