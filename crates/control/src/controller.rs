@@ -192,10 +192,9 @@ impl Controller {
         ControllerState {
             platform_s_m: platform.s_m,
             arm_s_m: arm.s_m,
-            arm_phase: self
-                .strategy
-                .as_ref()
-                .map_or(ArmPhase::Paper, |s| s.begin(&sensors.joints_rad, 0.0)),
+            arm_phase: self.strategy.as_ref().map_or(ArmPhase::Paper, |s| {
+                s.begin(&sensors.joints_rad, 0.0, [0.0; 2])
+            }),
         }
     }
 
@@ -289,6 +288,7 @@ impl Controller {
                     Some((&jac, &errors)),
                     output.sigma_min_k,
                     t_s,
+                    [output.command.arm.u1_rad_s, output.command.arm.u2_rad_s],
                 )
             }
         };

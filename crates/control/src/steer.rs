@@ -50,6 +50,8 @@ pub struct Steering {
     pub a3: f64,
     /// Bound of |u1| and |u2| the plan is timed at (rad/s).
     pub u_max_rad_s: f64,
+    /// Bound of |u̇1| and |u̇2| (rad/s²): moves start and stop on ramps (∞: none).
+    pub accel_max_rad_s2: f64,
 }
 
 /// Intermediate values of θ2 tried by the two-move plans.
@@ -164,21 +166,38 @@ impl Steering {
 
     /// The command that executes `segment` from `q` this tick, and whether it is already done
     /// (error below `tolerance_rad`). `gain` ∈ (0, 1] is the fraction of the remaining error
-    /// removed per control period (1: deadbeat under a zero-order hold).
+    /// removed per control period (1: deadbeat under a zero-order hold). With an acceleration
+    /// bound, a move brakes along √(2·a·|e|) so it stops on its target, and the command moves
+    /// from `previous` by at most a·period per tick.
     #[must_use]
     pub fn command(
         &self,
         segment: &Segment,
         q: &[f64],
+        previous: [f64; 2],
         period_s: f64,
         gain: f64,
         tolerance_rad: f64,
     ) -> ([f64; 2], bool) {
-        let clamp = |u: f64| u.clamp(-self.u_max_rad_s, self.u_max_rad_s);
+        let a = self.accel_max_rad_s2;
+        let shape = |e: f64, per_rad: f64, previous: f64| -> f64 {
+            // e: joint error (rad); per_rad: joint rate per unit input.
+            let u = (gain * e / (period_s * per_rad)).clamp(-self.u_max_rad_s, self.u_max_rad_s);
+            if !a.is_finite() {
+                return u;
+            }
+            let braking = (2.0 * a * e.abs() / per_rad.abs()).sqrt();
+            let step = a * period_s;
+            u.clamp(-braking, braking)
+                .clamp(previous - step, previous + step)
+        };
         match *segment {
             Segment::Joint1 { theta1_rad } => {
                 let e = wrap_to_pi(theta1_rad - q[0]);
-                ([clamp(gain * e / period_s), 0.0], e.abs() < tolerance_rad)
+                (
+                    [shape(e, 1.0, previous[0]), shape(0.0, 1.0, previous[1])],
+                    e.abs() < tolerance_rad,
+                )
             }
             Segment::Joint2 {
                 theta2_rad,
@@ -187,12 +206,12 @@ impl Steering {
                 let e = wrap_to_pi(theta2_rad - q[1]);
                 let rate = self.a2 * q[0].sin();
                 let u2 = if rate.abs() > 1e-9 {
-                    clamp(gain * e / (period_s * rate))
+                    shape(e, rate, previous[1])
                 } else {
-                    0.0
+                    shape(0.0, 1.0, previous[1])
                 };
                 // θ1 stays at α (a plant that is not ideal may nudge it).
-                let u1 = clamp(gain * wrap_to_pi(alpha_rad - q[0]) / period_s);
+                let u1 = shape(wrap_to_pi(alpha_rad - q[0]), 1.0, previous[0]);
                 ([u1, u2], e.abs() < tolerance_rad)
             }
         }
@@ -215,8 +234,10 @@ mod tests {
                 s.a3 * q[1].sin() * q[0].cos() * u[1],
             ]
         };
+        let mut previous = [0.0; 2];
         while k < plan.segments.len() && t < 60.0 {
-            let (u, done) = s.command(&plan.segments[k], &q, period_s, 1.0, 1e-9);
+            let (u, done) = s.command(&plan.segments[k], &q, previous, period_s, 1.0, 1e-9);
+            previous = u;
             if done {
                 k += 1;
                 continue;
@@ -235,10 +256,21 @@ mod tests {
 
     #[test]
     fn plans_reach_their_targets_exactly_and_within_their_estimate() {
+        check_plans(f64::INFINITY, 0.05);
+    }
+
+    #[test]
+    fn with_an_acceleration_bound_moves_ramp_and_still_land() {
+        // Each of up to five moves adds at most two ramps of u_max / a.
+        check_plans(10.0, 2.0 * 5.0 * 3.0 / 10.0 + 0.05);
+    }
+
+    fn check_plans(accel_max_rad_s2: f64, slack_s: f64) {
         let s = Steering {
             a2: 0.293,
             a3: 0.587,
             u_max_rad_s: 3.0,
+            accel_max_rad_s2,
         };
         let mut seed = 7_u64;
         let mut uniform = || {
@@ -259,9 +291,9 @@ mod tests {
                     to[i]
                 );
             }
-            // Each move ends within a few periods of its time at the bound.
+            // Each move ends within a few periods (and its ramps) of its time at the bound.
             assert!(
-                t <= plan.duration_s + 0.05,
+                t <= plan.duration_s + slack_s,
                 "{t} s vs {} s",
                 plan.duration_s
             );

@@ -46,6 +46,8 @@ pub struct StrategyConfig {
     pub follow_lambda_per_s: f64,
     /// Re-enter when the arm, once on the path, is pushed this far off it (m).
     pub follow_replan_l_m: f64,
+    /// Bound of |u̇1| and |u̇2| while steering (rad/s²; ∞: moves start and stop at once).
+    pub accel_max_rad_s2: f64,
 }
 
 impl StrategyConfig {
@@ -61,6 +63,7 @@ impl StrategyConfig {
             local_timeout_s: 10.0,
             follow_lambda_per_s: 5.0,
             follow_replan_l_m: 5e-3,
+            accel_max_rad_s2: f64::INFINITY,
         }
     }
 }
@@ -110,6 +113,7 @@ enum After {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SteerState {
     plan: Plan,
+    applied: [f64; 2],
     index: usize,
     segment_started_s: f64,
     segment_budget_s: f64,
@@ -408,6 +412,13 @@ impl Strategy {
                 return Err(ControlError::invalid(field, v, "must be finite and > 0"));
             }
         }
+        if config.accel_max_rad_s2.is_nan() || config.accel_max_rad_s2 <= 0.0 {
+            return Err(ControlError::invalid(
+                "arm.strategy.accel_max_rad_s2",
+                config.accel_max_rad_s2,
+                "must be > 0 (omit it for no bound)",
+            ));
+        }
         if config.steer_gain > 1.0 {
             return Err(ControlError::invalid(
                 "arm.strategy.steer_gain",
@@ -420,6 +431,7 @@ impl Strategy {
             a2: a[0],
             a3: a[1],
             u_max_rad_s: config.u_max_rad_s,
+            accel_max_rad_s2: config.accel_max_rad_s2,
         };
         let (v2_m_s, targets) = match *law {
             ArmLaw::Orientation { .. } => {
@@ -504,13 +516,18 @@ impl Strategy {
                     / (self.config.u_max_rad_s * self.steering.a2 * alpha_rad.sin().abs()).max(1e-9)
             }
         };
-        // Slack for the final approach, which slows as the error shrinks.
-        1.5 * moving + 0.2 + 30.0 * self.config.period_s / self.config.steer_gain
+        // Slack for the final approach, which slows as the error shrinks, and for the ramps.
+        let ramps = if self.config.accel_max_rad_s2.is_finite() {
+            4.0 * self.config.u_max_rad_s / self.config.accel_max_rad_s2
+        } else {
+            0.0
+        };
+        1.5 * moving + 0.2 + ramps + 30.0 * self.config.period_s / self.config.steer_gain
     }
 
-    /// A new plan from `q` at `t_s` to the best target.
+    /// A new plan from `q` at `t_s` to the best target; `applied` is the arm command in force.
     #[must_use]
-    pub fn begin(&self, q: &[f64], t_s: f64) -> ArmPhase {
+    pub fn begin(&self, q: &[f64], t_s: f64, applied: [f64; 2]) -> ArmPhase {
         let from = [q[0], q[1], q[2]];
         let best_merit = self
             .targets
@@ -543,6 +560,7 @@ impl Strategy {
         let budget = plan.segments.first().map_or(0.0, |s| self.budget_s(s, q));
         ArmPhase::Steer(Box::new(SteerState {
             plan,
+            applied,
             index: 0,
             segment_started_s: t_s,
             segment_budget_s: budget,
@@ -557,6 +575,7 @@ impl Strategy {
             let (u, done) = self.steering.command(
                 segment,
                 q,
+                steer.applied,
                 self.config.period_s,
                 self.config.steer_gain,
                 self.config.tolerance_rad,
@@ -583,7 +602,8 @@ impl Strategy {
         .0
     }
 
-    /// The phase after a tick at `t_s` that measured `q`, `errors` and σ_min of the law's K.
+    /// The phase after a tick at `t_s` that measured `q`, `errors` and σ_min of the law's K,
+    /// and applied the arm command `applied`.
     #[must_use]
     pub fn transition(
         &self,
@@ -592,13 +612,14 @@ impl Strategy {
         measured: Option<(&ArmJacobians, &ArmErrors)>,
         sigma_min: f64,
         t_s: f64,
+        applied: [f64; 2],
     ) -> ArmPhase {
         let Some((jac, errors)) = measured else {
             return phase.clone();
         };
         match phase {
             ArmPhase::Paper => ArmPhase::Paper,
-            ArmPhase::Steer(steer) => self.advance(steer, q, jac, errors, t_s),
+            ArmPhase::Steer(steer) => self.advance(steer, q, jac, errors, t_s, applied),
             ArmPhase::Local { since_s } => {
                 let converged = errors.l_m.abs() < ON_PATH_L_M
                     && errors.theta_err_rad.abs() < ON_PATH_THETA_RAD;
@@ -606,7 +627,7 @@ impl Strategy {
                     && (sigma_min < self.config.replan_sigma
                         || t_s - since_s > self.config.local_timeout_s)
                 {
-                    self.begin(q, t_s)
+                    self.begin(q, t_s, applied)
                 } else {
                     phase.clone()
                 }
@@ -623,7 +644,7 @@ impl Strategy {
                     window = (t_s, errors.s_m);
                 }
                 if pushed_off || stalled {
-                    return self.begin(q, t_s);
+                    return self.begin(q, t_s, applied);
                 }
                 let (_, direction) = follow_command(
                     jac,
@@ -650,13 +671,16 @@ impl Strategy {
         jac: &ArmJacobians,
         errors: &ArmErrors,
         t_s: f64,
+        applied: [f64; 2],
     ) -> ArmPhase {
         let mut next = steer.clone();
+        next.applied = applied;
         let n = next.plan.segments.len();
         while next.index < n {
             let (_, done) = self.steering.command(
                 &next.plan.segments[next.index],
                 q,
+                next.applied,
                 self.config.period_s,
                 self.config.steer_gain,
                 self.config.tolerance_rad,
@@ -664,7 +688,7 @@ impl Strategy {
             if !done {
                 if t_s - next.segment_started_s > next.segment_budget_s {
                     // A move that does not finish (a plant that is not the model): start again.
-                    return self.begin(q, t_s);
+                    return self.begin(q, t_s, applied);
                 }
                 return ArmPhase::Steer(Box::new(next));
             }

@@ -287,6 +287,7 @@ impl Scenario {
                 local_timeout_s: st.local_timeout_s,
                 follow_lambda_per_s: st.follow_lambda_per_s,
                 follow_replan_l_m: st.follow_replan_l_m,
+                accel_max_rad_s2: st.accel_max_rad_s2.unwrap_or(f64::INFINITY),
             };
             let strategy = Strategy::new(controller.arm(), controller.arm_path(), &law, config)
                 .map_err(|e| cx.control_error("", e))?;

@@ -284,6 +284,8 @@ pub struct ArmStrategy {
     pub follow_lambda_per_s: f64,
     /// Re-enter when the arm is pushed this far off the path while following (m).
     pub follow_replan_l_m: f64,
+    /// Bound of |u̇1| and |u̇2| while steering (rad/s²); none if omitted.
+    pub accel_max_rad_s2: Option<f64>,
 }
 
 impl Default for ArmStrategy {
@@ -298,6 +300,7 @@ impl Default for ArmStrategy {
             local_timeout_s: c.local_timeout_s,
             follow_lambda_per_s: c.follow_lambda_per_s,
             follow_replan_l_m: c.follow_replan_l_m,
+            accel_max_rad_s2: None,
         }
     }
 }
