@@ -1,6 +1,6 @@
 //! A viewer that goes away mid-run must not take the simulation with it. The binary streams to
-//! a real Rerun gRPC endpoint: a second `dnmm` serving the web viewer (the same gRPC server a
-//! native viewer listens with). The test kills that process while the run is going (the
+//! a real Rerun gRPC endpoint: a second `dnmm` serving the web viewer (`--web`; the same gRPC
+//! server a native viewer listens with). The test kills that process while the run is going (the
 //! connection is severed, as when a viewer window is closed or crashes), and the run must still
 //! reach its end, exit with success, write every CSV row, and say that the viewer missed the rest.
 
@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 #[test]
 fn the_run_finishes_and_keeps_its_csv_when_the_viewer_goes_away() {
     let (port, web_port) = (free_port(), free_port());
-    let mut viewer = serve_web_viewer(web_port, port, "0.01");
+    let mut viewer = serve_web_viewer(web_port, port, "0.01", true);
     let started = Instant::now();
     while TcpStream::connect(("127.0.0.1", port)).is_err() {
         assert!(

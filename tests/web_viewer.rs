@@ -29,7 +29,7 @@ fn http_get(port: u16, path: &str) -> String {
 #[test]
 fn the_web_viewer_is_served_when_nothing_else_can_show_the_run() {
     let (web, grpc) = (free_port(), free_port());
-    let mut child = serve_web_viewer(web, grpc, "0.2");
+    let mut child = serve_web_viewer(web, grpc, "0.2", false);
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let started = Instant::now();
     let mut url = None;

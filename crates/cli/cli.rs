@@ -86,6 +86,10 @@ pub struct RunArgs {
     /// Stream to the Rerun viewer at this gRPC URL, e.g. rerun+http://127.0.0.1:9876/proxy.
     #[arg(long, value_name = "URL", conflicts_with = "save")]
     pub(crate) connect: Option<String>,
+    /// Serve the bundled web viewer on localhost even if a viewer listens on the default port
+    /// or a native one could be spawned.
+    #[arg(long, conflicts_with_all = ["save", "connect", "headless"])]
+    pub(crate) web: bool,
     /// Port of the bundled web viewer, used when no other viewer is available.
     #[arg(long, value_name = "PORT", default_value_t = 9090)]
     pub(crate) web_port: u16,
@@ -141,6 +145,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
             headless: false,
             save: None,
             connect: None,
+            web: false,
             web_port: 9090,
             grpc_port: 9876,
             log_every: 10,

@@ -1,7 +1,8 @@
 //! Where the viewer stream goes, decided before anything is sent: a file (`--save`), a viewer
 //! at a URL (`--connect`, checked to answer), a viewer already listening on the default port,
-//! a native viewer spawned when one is installed and a display exists, else the bundled web
-//! viewer served on localhost (its URL printed, kept serving after the run until interrupted).
+//! a native viewer spawned when one is installed and a display exists, else (or with `--web`)
+//! the bundled web viewer served on localhost (its URL printed, kept serving after the run
+//! until interrupted).
 //! A stream that would silently drop data is never opened.
 
 use crate::cli::{Failure, RunArgs, input};
@@ -116,6 +117,9 @@ pub fn open(
         return Ok(None);
     }
     let builder = || rerun::RecordingStreamBuilder::new("dnmm").recording_name(name);
+    if args.web {
+        return serve_web(args, builder(), scenario, built);
+    }
     let (rec, destination) = if let Some(path) = &args.save {
         let rec = builder()
             .save(path)

@@ -38,12 +38,14 @@ pub fn free_port() -> u16 {
         .expect("a free port")
 }
 
-/// Starts `dnmm run` for `duration_s` with no display and no viewer around, so that it serves
-/// the bundled web viewer on `web_port` and the recording on `grpc_port`, and keeps serving
-/// after the run. Stdout is piped (it prints the URL), stderr dropped.
-pub fn serve_web_viewer(web_port: u16, grpc_port: u16, duration_s: &str) -> Child {
+/// Starts `dnmm run` for `duration_s` with no display, so that it serves the bundled web viewer
+/// on `web_port` and the recording on `grpc_port`, and keeps serving after the run: by its own
+/// choice when no viewer listens on the default port, or always with `forced` (`--web`).
+/// Stdout is piped (it prints the URL), stderr dropped.
+pub fn serve_web_viewer(web_port: u16, grpc_port: u16, duration_s: &str, forced: bool) -> Child {
     Command::new(BIN)
         .args(["run", "--duration", duration_s])
+        .args(forced.then_some("--web"))
         .args(["--web-port", &web_port.to_string()])
         .args(["--grpc-port", &grpc_port.to_string()])
         .env_remove("DISPLAY")
