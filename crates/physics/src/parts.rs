@@ -55,6 +55,12 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWo
     // Damping ratio as Rapier's default: overdamped contacts do not bounce.
     p.contact_softness = SpringCoefficients::new(settings.contact_hz as f32, 10.0);
     p.static_contact_softness = SpringCoefficients::new(2.0 * settings.contact_hz as f32, 10.0);
+    // Rapier caps the penetration-correcting velocity at 3 length units/s (3 cm/s here). A
+    // contact whose load needs more bias than that to balance (measured: above ~500 N on the
+    // 0.2 kg sine wheels, which the W1 bevel pair presses into the ball on top of their own
+    // spring) cannot hold its depth and sinks by millimetres during fast moves until the guard
+    // stops the run. 30 units/s (0.3 m/s) keeps it at 0.1 mm; 300 gives the same runs.
+    p.normalized_max_corrective_velocity = 30.0;
     world
 }
 
