@@ -203,7 +203,12 @@ impl Controller {
     fn measure(&self, q: &[f64], state: &ControllerState) -> (ArmErrors, ArmJacobians) {
         if matches!(state.arm_phase, ArmPhase::Steer(_)) {
             let sums = self.arm.link_sums(q);
-            let proj = self.arm_path.project_global(sums.ee_m);
+            let mut proj = self.arm_path.project_global(sums.ee_m);
+            if self.arm_path.is_closed() {
+                // Keep s continuous across laps, as the warm-started projection does.
+                let lap = self.arm_path.length_m();
+                proj.s_m += lap * ((state.arm_s_m - proj.s_m) / lap).round();
+            }
             (
                 ArmErrors::from_projection(sums.theta_m_rad, &proj),
                 ArmJacobians::from_sums(&sums, &proj.frame, proj.l_m),

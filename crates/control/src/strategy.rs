@@ -106,7 +106,10 @@ impl ArmPhaseKind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum After {
     Local,
-    Follow { good_for_s: f64 },
+    Follow {
+        good_for_s: f64,
+        direction: Option<[f64; 2]>,
+    },
 }
 
 /// A plan being executed.
@@ -179,6 +182,9 @@ struct Target {
     q: [f64; 3],
     /// σ_min(K_l) there (orientation) or how long s then advances at speed (s, no orientation).
     merit: f64,
+    /// The orbit's direction of motion there (no orientation): following starts along it, so
+    /// an entry just past a fold is not followed the other way.
+    direction: Option<[f64; 2]>,
 }
 
 /// The strategy for one arm and path.
@@ -280,12 +286,14 @@ type EntryCache = Mutex<Vec<(String, Arc<Vec<Target>>)>>;
 static ENTRY_CACHE: OnceLock<EntryCache> = OnceLock::new();
 
 /// Orbit length and sampling of the entry search (s).
-const ORBIT_S: f64 = 90.0;
+const ORBIT_S: f64 = 120.0;
 const ORBIT_DT_S: f64 = 0.01;
 const SAMPLE_EVERY: usize = 50;
 const LATEST_ENTRY_S: f64 = 30.0;
-const LONGEST_GOOD_S: f64 = 60.0;
+const LONGEST_GOOD_S: f64 = 90.0;
 const SHORTEST_GOOD_S: f64 = 10.0;
+/// Means of ṡ over less than this are not judged (the start of a stretch may be slow).
+const WARM_UP_S: f64 = 5.0;
 
 /// Entries for the no-orientation mode: points of kernel-following orbits on the ideal model,
 /// each with how long s then advances at ≥ 95 % of v2 while staying on the path.
@@ -309,7 +317,8 @@ fn follow_entries(
                 let mut q = q0.to_vec();
                 let mut s_guess = s0;
                 let mut dir: Option<[f64; 2]> = None;
-                let mut samples: Vec<([f64; 3], f64, f64)> = Vec::with_capacity(steps / 50 + 1);
+                let mut samples: Vec<([f64; 3], f64, f64, [f64; 2])> =
+                    Vec::with_capacity(steps / 50 + 1);
                 let rate = |q: &[f64], s_guess: f64, dir: Option<[f64; 2]>| {
                     let (e, jac) = measure_arm(geometry, path, q, s_guess);
                     let (u, w) = follow_command(
@@ -335,7 +344,7 @@ fn follow_entries(
                     let (k1, w, e) = rate(&q, s_guess, dir);
                     s_guess = e.s_m;
                     if k % SAMPLE_EVERY == 0 {
-                        samples.push(([q[0], q[1], q[2]], e.s_m, e.l_m.abs()));
+                        samples.push(([q[0], q[1], q[2]], e.s_m, e.l_m.abs(), w));
                     }
                     if k == steps || !e.in_region {
                         break;
@@ -354,19 +363,27 @@ fn follow_entries(
                 }
                 let dt = ORBIT_DT_S * SAMPLE_EVERY as f64;
                 let latest = (LATEST_ENTRY_S / dt) as usize;
-                for (a, (qa, sa, _)) in samples.iter().enumerate().take(latest + 1) {
+                let warm_up = (WARM_UP_S / dt) as usize;
+                for (a, (qa, sa, _, wa)) in samples.iter().enumerate().take(latest + 1) {
                     let longest = ((LONGEST_GOOD_S / dt) as usize).min(samples.len() - 1 - a);
-                    let good = (((SHORTEST_GOOD_S / dt) as usize)..=longest)
-                        .rev()
-                        .find(|&h| {
-                            let sb = samples[a + h].1;
-                            (sb - sa) * v2_m_s.signum() / (h as f64 * dt) >= 0.95 * v2_m_s.abs()
-                                && samples[a..=a + h].iter().all(|x| x.2 < ON_PATH_L_M)
-                        });
-                    if let Some(h) = good {
+                    // The good stretch from here: every mean ṡ from here on, past a warm-up,
+                    // stays ≥ 95 % of v2 (not only the mean over the whole stretch), and the
+                    // orbit stays on the path.
+                    // Past the warm-up no half second may crawl either (a fold there makes the
+                    // motion sensitive: the plant may turn back where the model went on).
+                    let fails = |h: usize| {
+                        let sb = samples[a + h].1;
+                        let rate = |from: f64, span: f64| (sb - from) * v2_m_s.signum() / span;
+                        let slow = rate(*sa, h as f64 * dt) < 0.95 * v2_m_s.abs()
+                            || rate(samples[a + h - 1].1, dt) < 0.3 * v2_m_s.abs();
+                        (h >= warm_up && slow) || samples[a + h].2 >= ON_PATH_L_M
+                    };
+                    let end = (1..=longest).find(|&h| fails(h)).unwrap_or(longest);
+                    if end as f64 * dt >= SHORTEST_GOOD_S {
                         entries.push(Target {
                             q: *qa,
-                            merit: h as f64 * dt,
+                            merit: end as f64 * dt,
+                            direction: Some(*wa),
                         });
                     }
                 }
@@ -444,6 +461,7 @@ impl Strategy {
                             targets.push(Target {
                                 q,
                                 merit: singular_values(&jac.k_l).1,
+                                direction: None,
                             });
                         }
                     }
@@ -525,6 +543,16 @@ impl Strategy {
         1.5 * moving + 0.2 + ramps + 30.0 * self.config.period_s / self.config.steer_gain
     }
 
+    /// How good a plan to a target of `merit` is: with orientation the fastest wins; without,
+    /// the one that keeps the arm advancing along the path longest from now (its good stretch
+    /// minus the time to get there).
+    fn score(&self, (plan, merit): &(Plan, f64)) -> f64 {
+        match self.v2_m_s {
+            None => -plan.duration_s,
+            Some(_) => merit - plan.duration_s,
+        }
+    }
+
     /// A new plan from `q` at `t_s` to the best target; `applied` is the arm command in force.
     #[must_use]
     pub fn begin(&self, q: &[f64], t_s: f64, applied: [f64; 2]) -> ArmPhase {
@@ -536,7 +564,7 @@ impl Strategy {
             .fold(f64::MIN, f64::max);
         let threshold = match self.v2_m_s {
             None => 0.6 * best_merit,
-            Some(_) => best_merit - 5.0,
+            Some(_) => best_merit - 10.0,
         };
         // At most MAX_CANDIDATES plans (about 3 µs each), spread over the good targets.
         let good: Vec<&Target> = self
@@ -548,14 +576,17 @@ impl Strategy {
         let best = good
             .iter()
             .step_by(stride)
-            .map(|t| (self.steering.plan(from, t.q), t.merit))
-            .min_by(|a, b| a.0.duration_s.total_cmp(&b.0.duration_s));
-        let Some((plan, merit)) = best else {
+            .map(|t| ((self.steering.plan(from, t.q), t.merit), t.direction))
+            .max_by(|a, b| self.score(&a.0).total_cmp(&self.score(&b.0)));
+        let Some(((plan, merit), direction)) = best else {
             return ArmPhase::Paper;
         };
         let after = match self.v2_m_s {
             None => After::Local,
-            Some(_) => After::Follow { good_for_s: merit },
+            Some(_) => After::Follow {
+                good_for_s: merit,
+                direction,
+            },
         };
         let budget = plan.segments.first().map_or(0.0, |s| self.budget_s(s, q));
         ArmPhase::Steer(Box::new(SteerState {
@@ -719,12 +750,15 @@ impl Strategy {
         }
         match next.after {
             After::Local => ArmPhase::Local { since_s: t_s },
-            After::Follow { good_for_s } => {
+            After::Follow {
+                good_for_s,
+                direction,
+            } => {
                 let v2 = self.v2_m_s.unwrap_or(0.0);
                 let (_, direction) = follow_command(
                     jac,
                     errors,
-                    None,
+                    direction,
                     v2,
                     self.config.follow_lambda_per_s,
                     self.config.u_max_rad_s,
