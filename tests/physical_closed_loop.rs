@@ -6,8 +6,8 @@
 //! respects the same bounds (|u1|, |u2| ≤ 3 rad/s, |v| ≤ 1.5 m/s, |ω| ≤ 2 rad/s), and the ideal
 //! engine meets its targets. The physical targets of the issue (platform |l| < 1 cm and
 //! |θ̃| < 0.01 rad at 60 s; arm |l_m| < 2 mm, |θ̃_m| < 0.02 rad or still moving along Π) are a
-//! separate test marked `ignore` because they are not met yet: under gravity the physical arm's
-//! passive joints fall through the mechanism (README, "The physical robot"). Run it with
+//! separate test marked `ignore` because they are not met yet: the steering moves at the input
+//! bound leave the physical arm far from the model (README, "The physical robot"). Run it with
 //! `cargo test --release --test physical_closed_loop -- --ignored` to see the figures.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
@@ -99,7 +99,7 @@ fn both_engines_run_the_bounded_experiments_to_the_end_within_the_same_bounds() 
 }
 
 #[test]
-#[ignore = "not met yet: the physical arm's passive joints fall under gravity (issue 3)"]
+#[ignore = "not met yet: fast steering moves leave the physical arm far from the model (issue 3)"]
 fn the_physical_robot_meets_the_paper_targets() {
     for scenario in ["bounded-orientation", "bounded-no-orientation"] {
         let (ideal, physical) = run(scenario);
