@@ -335,30 +335,16 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             let curve = |v: &[Sample], f: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
                 v.iter().map(|s| (s.t, f(s))).collect()
             };
-            diff_rows.push(vec![
-                short.clone(),
+            let errors: [fn(&Sample) -> f64; 4] =
+                [|s| s.l, |s| s.theta_err, |s| s.l_m, |s| s.theta_m_err];
+            let mut row = vec![short.clone()];
+            row.extend(errors.iter().map(|f| {
                 format!(
                     "{:.3e}",
-                    rms_difference(&curve(ideal, |s| s.l), &curve(physical, |s| s.l))
-                ),
-                format!(
-                    "{:.3e}",
-                    rms_difference(
-                        &curve(ideal, |s| s.theta_err),
-                        &curve(physical, |s| s.theta_err)
-                    )
-                ),
-                format!(
-                    "{:.3e}",
-                    rms_difference(&curve(ideal, |s| s.l_m), &curve(physical, |s| s.l_m))
-                ),
-                format!(
-                    "{:.3e}",
-                    rms_difference(
-                        &curve(ideal, |s| s.theta_m_err),
-                        &curve(physical, |s| s.theta_m_err)
-                    )
-                ),
+                    rms_difference(&curve(ideal, *f), &curve(physical, *f))
+                )
+            }));
+            row.extend([
                 format!("{:.2}", physical.last().map_or(0.0, |s| s.t)),
                 format!("{wall_s:.2} s"),
                 format!(
@@ -366,6 +352,7 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
                     run.engines.last().map_or(0.0, |e| e.end_s) / wall_s
                 ),
             ]);
+            diff_rows.push(row);
         }
     }
     let mut md = String::new();

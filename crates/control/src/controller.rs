@@ -70,6 +70,8 @@ pub struct ControlOutput {
     pub arm_scale: f64,
     /// Which part of the arm strategy produced the arm command.
     pub arm_phase: ArmPhaseKind,
+    /// The arm's Frenet Jacobians this tick (the strategy's next phase depends on them).
+    pub arm_jacobians: ArmJacobians,
 }
 
 impl ControlOutput {
@@ -270,11 +272,13 @@ impl Controller {
             platform_scale,
             arm_scale,
             arm_phase: state.arm_phase.kind(),
+            arm_jacobians: jac,
         }
     }
 
     /// The state to start the next tick from: warm starts, and the strategy's next phase after
-    /// a tick at `t_s` that sensed `sensors` and gave `output`.
+    /// a tick at `t_s` that sensed `sensors` and gave `output` (whose errors and Jacobians it
+    /// reuses rather than measuring the arm again).
     #[must_use]
     pub fn next_state(
         &self,
@@ -285,17 +289,14 @@ impl Controller {
     ) -> ControllerState {
         let arm_phase = match &self.strategy {
             None => ArmPhase::Paper,
-            Some(strategy) => {
-                let (errors, jac) = self.measure(&sensors.joints_rad, state);
-                strategy.transition(
-                    &state.arm_phase,
-                    &sensors.joints_rad,
-                    Some((&jac, &errors)),
-                    output.sigma_min_k,
-                    t_s,
-                    [output.command.arm.u1_rad_s, output.command.arm.u2_rad_s],
-                )
-            }
+            Some(strategy) => strategy.transition(
+                &state.arm_phase,
+                &sensors.joints_rad,
+                (&output.arm_jacobians, &output.arm),
+                output.sigma_min_k,
+                t_s,
+                [output.command.arm.u1_rad_s, output.command.arm.u2_rad_s],
+            ),
         };
         ControllerState {
             platform_s_m: output.platform.s_m,

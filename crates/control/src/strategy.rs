@@ -106,10 +106,7 @@ impl ArmPhaseKind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum After {
     Local,
-    Follow {
-        good_for_s: f64,
-        direction: Option<[f64; 2]>,
-    },
+    Follow { direction: Option<[f64; 2]> },
 }
 
 /// A plan being executed.
@@ -127,23 +124,8 @@ pub struct SteerState {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FollowState {
     direction: [f64; 2],
-    started_s: f64,
-    good_for_s: f64,
     on_path: bool,
     window: (f64, f64),
-}
-
-impl FollowState {
-    /// When following began (s).
-    #[must_use]
-    pub fn started_s(&self) -> f64 {
-        self.started_s
-    }
-    /// How long the entry was predicted to keep s advancing at speed (s).
-    #[must_use]
-    pub fn good_for_s(&self) -> f64 {
-        self.good_for_s
-    }
 }
 
 /// The arm's part of the controller state.
@@ -314,7 +296,7 @@ fn follow_entries(
         for j in 0..24 {
             let phi = -std::f64::consts::PI + std::f64::consts::TAU * f64::from(j) / 24.0;
             for q0 in on_path(geometry, path, s0, phi) {
-                let mut q = q0.to_vec();
+                let mut q = q0;
                 let mut s_guess = s0;
                 let mut dir: Option<[f64; 2]> = None;
                 let mut samples: Vec<([f64; 3], f64, f64, [f64; 2])> =
@@ -344,14 +326,14 @@ fn follow_entries(
                     let (k1, w, e) = rate(&q, s_guess, dir);
                     s_guess = e.s_m;
                     if k % SAMPLE_EVERY == 0 {
-                        samples.push(([q[0], q[1], q[2]], e.s_m, e.l_m.abs(), w));
+                        samples.push((q, e.s_m, e.l_m.abs(), w));
                     }
                     if k == steps || !e.in_region {
                         break;
                     }
                     let h = ORBIT_DT_S;
-                    let at = |d: &[f64; 3], f: f64| -> Vec<f64> {
-                        q.iter().zip(d).map(|(x, dx)| x + f * h * dx).collect()
+                    let at = |d: &[f64; 3], f: f64| -> [f64; 3] {
+                        [0, 1, 2].map(|i| q[i] + f * h * d[i])
                     };
                     let (k2, _, _) = rate(&at(&k1, 0.5), s_guess, Some(w));
                     let (k3, _, _) = rate(&at(&k2, 0.5), s_guess, Some(w));
@@ -578,15 +560,12 @@ impl Strategy {
             .step_by(stride)
             .map(|t| ((self.steering.plan(from, t.q), t.merit), t.direction))
             .max_by(|a, b| self.score(&a.0).total_cmp(&self.score(&b.0)));
-        let Some(((plan, merit), direction)) = best else {
+        let Some(((plan, _), direction)) = best else {
             return ArmPhase::Paper;
         };
         let after = match self.v2_m_s {
             None => After::Local,
-            Some(_) => After::Follow {
-                good_for_s: merit,
-                direction,
-            },
+            Some(_) => After::Follow { direction },
         };
         let budget = plan.segments.first().map_or(0.0, |s| self.budget_s(s, q));
         ArmPhase::Steer(Box::new(SteerState {
@@ -640,14 +619,11 @@ impl Strategy {
         &self,
         phase: &ArmPhase,
         q: &[f64],
-        measured: Option<(&ArmJacobians, &ArmErrors)>,
+        (jac, errors): (&ArmJacobians, &ArmErrors),
         sigma_min: f64,
         t_s: f64,
         applied: [f64; 2],
     ) -> ArmPhase {
-        let Some((jac, errors)) = measured else {
-            return phase.clone();
-        };
         match phase {
             ArmPhase::Paper => ArmPhase::Paper,
             ArmPhase::Steer(steer) => self.advance(steer, q, jac, errors, t_s, applied),
@@ -689,7 +665,6 @@ impl Strategy {
                     direction,
                     on_path,
                     window,
-                    ..*f
                 })
             }
         }
@@ -750,10 +725,7 @@ impl Strategy {
         }
         match next.after {
             After::Local => ArmPhase::Local { since_s: t_s },
-            After::Follow {
-                good_for_s,
-                direction,
-            } => {
+            After::Follow { direction } => {
                 let v2 = self.v2_m_s.unwrap_or(0.0);
                 let (_, direction) = follow_command(
                     jac,
@@ -765,8 +737,6 @@ impl Strategy {
                 );
                 ArmPhase::Follow(FollowState {
                     direction,
-                    started_s: t_s,
-                    good_for_s,
                     on_path: false,
                     window: (t_s, errors.s_m),
                 })
