@@ -40,7 +40,7 @@ pub struct StrategyConfig {
     pub tolerance_rad: f64,
     /// Re-plan when σ_min(K_l) falls below this before convergence (orientation).
     pub replan_sigma: f64,
-    /// Re-plan when law (19) has not converged after this long (s).
+    /// Re-plan when law (19) has neither converged nor halved its error for this long (s).
     pub local_timeout_s: f64,
     /// Gain of l_m while following the kernel (1/s).
     pub follow_lambda_per_s: f64,
@@ -74,6 +74,11 @@ const MAX_CANDIDATES: usize = 60;
 /// Bounds that define "on the path" for the strategy's own decisions.
 const ON_PATH_L_M: f64 = 1e-3;
 const ON_PATH_THETA_RAD: f64 = 0.01;
+
+/// The larger of |l_m| and |θ̃_m| in units of their convergence bounds: below 1 is converged.
+fn local_error(errors: &ArmErrors) -> f64 {
+    (errors.l_m.abs() / ON_PATH_L_M).max(errors.theta_err_rad.abs() / ON_PATH_THETA_RAD)
+}
 
 /// Which part of the strategy produced a command (logged per tick).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -136,10 +141,12 @@ pub enum ArmPhase {
     Paper,
     /// Steering.
     Steer(Box<SteerState>),
-    /// Law (19) since a time (s).
+    /// Law (19), with the last time its error halved.
     Local {
-        /// When the law took over (s).
+        /// When the law took over, or last halved its error (s).
         since_s: f64,
+        /// The error at `since_s`, in units of the convergence bounds (see [`local_error`]).
+        error: f64,
     },
     /// Following the kernel.
     Follow(FollowState),
@@ -627,14 +634,28 @@ impl Strategy {
         match phase {
             ArmPhase::Paper => ArmPhase::Paper,
             ArmPhase::Steer(steer) => self.advance(steer, q, jac, errors, t_s, applied),
-            ArmPhase::Local { since_s } => {
-                let converged = errors.l_m.abs() < ON_PATH_L_M
-                    && errors.theta_err_rad.abs() < ON_PATH_THETA_RAD;
-                if !converged
-                    && (sigma_min < self.config.replan_sigma
-                        || t_s - since_s > self.config.local_timeout_s)
+            ArmPhase::Local { since_s, error } => {
+                let now = local_error(errors);
+                if now < 1.0 {
+                    // Converged: a later push off the path gets a full timeout to come back.
+                    return ArmPhase::Local {
+                        since_s: t_s,
+                        error: 1.0,
+                    };
+                }
+                if sigma_min < self.config.replan_sigma
+                    || t_s - since_s > self.config.local_timeout_s
                 {
-                    self.begin(q, t_s, applied)
+                    return self.begin(q, t_s, applied);
+                }
+                // A law that keeps closing in is left alone however long it takes (a plant with
+                // small model errors converges more slowly than the model): the timeout counts
+                // from the last halving of the error.
+                if now < 0.5 * error {
+                    ArmPhase::Local {
+                        since_s: t_s,
+                        error: now,
+                    }
                 } else {
                     phase.clone()
                 }
@@ -724,7 +745,10 @@ impl Strategy {
             }
         }
         match next.after {
-            After::Local => ArmPhase::Local { since_s: t_s },
+            After::Local => ArmPhase::Local {
+                since_s: t_s,
+                error: local_error(errors),
+            },
             After::Follow { direction } => {
                 let v2 = self.v2_m_s.unwrap_or(0.0);
                 let (_, direction) = follow_command(

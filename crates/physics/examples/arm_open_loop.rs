@@ -3,8 +3,11 @@
 //! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1|hold] [trace | trace-interval-in-steps]`,
 //! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
 //! friction=… motor_gain=… motor_torque=… motor_integral=… spring=…`
-//! to change the mechanism, `contact_hz=… dt=…` for the solver. Prints the RMS joint-angle difference over 10 s and the
-//! cost per physics step.
+//! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=…` for the solver. Prints the RMS
+//! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
+//! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
+//! measured ratio (spins about the joints' own axes, relative to the carrying link) against the
+//! ratio the geometry gives.
 #![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
 use dnmm_control::{ArmGeometry, ArmInput};
@@ -35,14 +38,34 @@ fn main() {
         dt_s: dt_s.unwrap_or(settings.dt_s),
         ..settings
     };
+    let solver_flag = |k: &str| {
+        named
+            .iter()
+            .find_map(|a| a.strip_prefix(k).and_then(|v| v.parse::<usize>().ok()))
+    };
+    let friction_in_bias = solver_flag("fbias=");
+    let stab = solver_flag("stab=");
     let named: Vec<String> = named
         .into_iter()
-        .filter(|a| !a.starts_with("contact_hz=") && !a.starts_with("dt="))
+        .filter(|a| {
+            !a.starts_with("contact_hz=")
+                && !a.starts_with("dt=")
+                && !a.starts_with("fbias=")
+                && !a.starts_with("stab=")
+        })
         .collect();
     let constant = args.get(3).is_some_and(|a| a == "constant");
     let only_u1 = args.get(3).is_some_and(|a| a == "u1");
     let hold = args.get(3).is_some_and(|a| a == "hold");
     let mut world = new_world(&settings, [0.0, 0.0, -gravity]);
+    if let Some(f) = friction_in_bias {
+        world.integration_parameters.friction_in_bias_pass = f == 1;
+    }
+    if let Some(n) = stab {
+        world
+            .integration_parameters
+            .num_internal_stabilization_iterations = n;
+    }
     let base = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
     // K_0: x forward, y up, z = n̂ = −Y.
     let base_from_k0 = Isometry3::from_parts(
@@ -111,6 +134,17 @@ fn main() {
     let (mut ideal, mut sq) = (q0, [0.0; 3]);
     let steps = (10.0 / dt) as usize;
     let started = std::time::Instant::now();
+    // Per-stage measured ratios: Σ|ω_out| against Σ|ω_in · f(θ)|, spins relative to the carrier.
+    let named_bodies = arm.bodies.clone();
+    let body = |name: &str| {
+        named_bodies
+            .iter()
+            .find(|b| b.name == name)
+            .map(|b| b.handle)
+    };
+    let mut stage_sums = [[0.0_f64; 2]; 7];
+    let mut last_q = q0.to_vec();
+    let mut slip_sums = vec![[0.0_f64; 2]; arm.contacts.len()];
     for k in 0..steps {
         let cmd = u(k as f64 * dt);
         arm.drive(&mut world, cmd.u1_rad_s, cmd.u2_rad_s);
@@ -133,6 +167,75 @@ fn main() {
             ideal[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         let phys = arm.joint_angles(&world, base);
+        {
+            let w =
+                |h: Option<RigidBodyHandle>| h.map_or(Vector::ZERO, |h| world.bodies[h].angvel());
+            // Spin about the body's joint axis (x of an axial shaft's frame, y of a wheel's).
+            let rel = |a: &str, parent: &str| {
+                let h = body(a).unwrap();
+                let (_, j) = world
+                    .impulse_joints
+                    .iter()
+                    .find(|(_, j)| j.body2() == h)
+                    .unwrap();
+                let local = if a.ends_with(" sine shaft") {
+                    Vector::X
+                } else {
+                    Vector::Y
+                };
+                let axis =
+                    world.bodies[j.body1()].rotation() * (j.data.local_frame1.rotation * local);
+                let pw = if parent.is_empty() {
+                    Vector::ZERO
+                } else {
+                    w(body(parent))
+                };
+                f64::from((w(Some(h)) - pw).dot(axis).abs())
+            };
+            let qdot: Vec<f64> = (0..3).map(|i| (phys[i] - last_q[i]) / dt).collect();
+            let iw1 = rel("gear 1 input wheel", "");
+            let ows1 = rel("gear 1 sine wheel", "link 1");
+            let sh1 = rel("gear 1 sine shaft", "link 1");
+            let cs1 = rel("gear 1 cosine shaft", "link 1");
+            let ows2 = rel("gear 2 sine wheel", "link 2");
+            let sh2 = rel("gear 2 sine shaft", "link 2");
+            let pairs = [
+                (ows1, iw1 * phys[0].sin().abs()),
+                (sh1, ows1),
+                (qdot[1].abs(), sh1),
+                (cs1, iw1 * phys[0].cos().abs()),
+                (ows2, cs1 * phys[1].sin().abs()),
+                (sh2, ows2),
+                (qdot[2].abs(), sh2),
+            ];
+            for (s, (o, i)) in stage_sums.iter_mut().zip(pairs) {
+                s[0] += o;
+                s[1] += i;
+            }
+            last_q.clone_from(&phys);
+            for (slot, ci) in slip_sums.iter_mut().zip(0..arm.contacts.len()) {
+                let [c1, c2] = arm.contacts[ci].colliders;
+                let Some(pair) = world.contact_pair(c1, c2) else {
+                    continue;
+                };
+                for m in pair.solver_manifolds() {
+                    let n = m.data.normal;
+                    for sc in &m.data.solver_contacts {
+                        let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
+                        let p = (p1 + p2) * 0.5;
+                        let v = |h: Option<RigidBodyHandle>| {
+                            h.map_or(Vector::ZERO, |h| world.bodies[h].velocity_at_point(p))
+                        };
+                        let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
+                        let t = rel - n * rel.dot(n);
+                        let link = arm.links[if ci < 5 { 0 } else { 1 }];
+                        let va = v(m.data.rigid_body1) - world.bodies[link].velocity_at_point(p);
+                        slot[0] += f64::from(t.length());
+                        slot[1] += f64::from((va - n * va.dot(n)).length());
+                    }
+                }
+            }
+        }
         for i in 0..3 {
             sq[i] += (phys[i] - ideal[i]).powi(2);
         }
@@ -193,7 +296,37 @@ fn main() {
         .map(|(r, c)| format!("{}: {:.1} N", c.name, r.normal_force_n))
         .collect();
     println!("gear ratios from the geometry {:?}", arm.gear_ratios);
+    for (c, s) in arm.contacts.iter().zip(&slip_sums) {
+        println!(
+            "{}: slip / rolling speed {:.3} %",
+            c.name,
+            100.0 * s[0] / s[1]
+        );
+    }
+    let rs = &arm.spec;
+    let design = [
+        rs.input_radii_m[0] / rs.sine_radius_m,
+        arm.stage_ratios[0][0].abs(),
+        arm.stage_ratios[0][1].abs(),
+        rs.input_radii_m[0] / rs.cosine_radius_m,
+        rs.input_radii_m[1] / rs.sine_radius_m,
+        arm.stage_ratios[1][0].abs(),
+        arm.stage_ratios[1][1].abs(),
+    ];
+    for (i, (s, d)) in stage_sums.iter().zip(design).enumerate() {
+        let m = s[0] / s[1];
+        println!(
+            "stage {i}: measured {m:.5} design {d:.5} error {:+.3} %",
+            (m / d - 1.0) * 100.0
+        );
+    }
     println!("final contact forces: {}", forces.join(", "));
+    let gaps: Vec<String> = arm
+        .contact_gaps_m(&world)
+        .iter()
+        .map(|g| format!("{:.3}", g * 1e3))
+        .collect();
+    println!("final contact gaps (mm): {}", gaps.join(" "));
     println!(
         "gravity {gravity} m/s², {} substeps, {} PGS, {} inputs: RMS joint-angle difference {:.2}°, {:.2}°, {:.2}°; {:.1} µs per physics step",
         settings.substeps,

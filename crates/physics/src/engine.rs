@@ -71,7 +71,18 @@ pub struct PhysicalEngine {
     diagnostic_names: Vec<String>,
     /// What is drawn: body, offset in the body, and the visual's description.
     visuals: Vec<(RigidBodyHandle, Pose, VisualBody)>,
+    /// Where Rapier's origin lies in the world (m): see [`RECENTER_M`].
+    origin_m: [f64; 2],
 }
+
+/// Rapier works in f32, whose resolution 40 m from the origin is 4 µm: as much as a rolling
+/// contact moves in one step and more than the platform's sideways correction per step. Far
+/// from the origin the wheels' slow corrections and the gears' rolling were rounded away
+/// (measured: the platform's l froze at 2.3 cm bit for bit from 42 s on). So the robot lives
+/// near Rapier's origin: whenever the chassis is this far from it, every moving body is
+/// shifted back horizontally (an exact f32 subtraction, no relative pose changes) and the shift
+/// is added to `origin_m` in f64. The ground is a fixed, uniform slab and stays.
+pub const RECENTER_M: f32 = 0.5;
 
 /// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at the
 /// mount point (the chassis origin is M at wheel-axle height).
@@ -170,6 +181,7 @@ impl PhysicalEngine {
             last_joint_rates: vec![0.0; n],
             diagnostic_names,
             visuals: Vec::new(),
+            origin_m: [0.0; 2],
         };
         engine.visuals = engine.build_visuals();
         engine
@@ -322,13 +334,30 @@ impl PhysicalEngine {
         out
     }
 
+    /// Moves Rapier's origin under the chassis when it has gone [`RECENTER_M`] away.
+    fn recenter(&mut self) {
+        let p = self.world.bodies[self.platform.chassis].translation();
+        if p.x.abs().max(p.y.abs()) < RECENTER_M {
+            return;
+        }
+        let shift = Vector::new(p.x, p.y, 0.0);
+        for (_, body) in self.world.bodies.iter_mut() {
+            if !body.is_fixed() {
+                let t = body.translation();
+                body.set_translation(t - shift, false);
+            }
+        }
+        self.origin_m[0] += f64::from(shift.x);
+        self.origin_m[1] += f64::from(shift.y);
+    }
+
     fn read_sensors(&mut self) {
         let [x, y, th] = self
             .platform
             .pose(&self.world, self.sensors.platform.theta_rad);
         self.sensors.platform = PlatformPose {
-            x_m: x,
-            y_m: y,
+            x_m: x + self.origin_m[0],
+            y_m: y + self.origin_m[1],
             theta_rad: th,
         };
         let joints = self.arm.joint_angles(&self.world, self.platform.chassis);
@@ -423,6 +452,7 @@ impl Engine for PhysicalEngine {
         let h = f64::from(self.world.integration_parameters.dt);
         let steps = (dt_s / h).round().max(1.0) as u64;
         for _ in 0..steps {
+            self.recenter();
             self.platform.step_servos(&mut self.world);
             self.arm.step_servos(&mut self.world);
             self.world.step();
@@ -445,8 +475,8 @@ impl Engine for PhysicalEngine {
             let q = p.rotation;
             out.push(Pose3 {
                 translation_m: [
-                    f64::from(p.translation.x),
-                    f64::from(p.translation.y),
+                    f64::from(p.translation.x) + self.origin_m[0],
+                    f64::from(p.translation.y) + self.origin_m[1],
                     f64::from(p.translation.z),
                 ],
                 rotation_xyzw: [

@@ -45,14 +45,17 @@ pub struct PlatformSpec {
 impl Default for PlatformSpec {
     fn default() -> Self {
         Self {
-            chassis_size_m: [0.6, 0.4, 0.12],
-            chassis_kg: 20.0,
+            // Long and heavy enough to carry the arm: its ~8 kg swinging out to 1.4 m tipped a
+            // 20 kg, 0.6 m chassis onto a caster and lifted the drive wheels (measured: their
+            // load fell to 0 N for tenths of a second during steering).
+            chassis_size_m: [0.9, 0.4, 0.12],
+            chassis_kg: 60.0,
             wheel_radius_m: 0.1,
             wheel_separation_m: 0.5,
             wheel_kg: 1.0,
             wheel_friction: 1.0,
             caster_radius_m: 0.04,
-            caster_offset_m: 0.25,
+            caster_offset_m: 0.4,
             caster_kg: 0.3,
             caster_friction: 0.5,
             motor_gain_n_m_s: 20.0,
