@@ -15,7 +15,7 @@ use dnmm_ideal::{IdealEngine, IdealMode};
 use std::f64::consts::PI;
 
 /// The gear ratios of the physical robot's default geometry (`dnmm inspect`).
-const PHYSICAL_RATIOS: &str = "arm.gear_ratios=[0.2865760755834407, 0.5731521511668811]";
+const PHYSICAL_RATIOS: &str = "arm.gear_ratios=[0.292749568270817, 0.5854991365416335]";
 
 /// Seeded uniform draws in [−π, π) (SplitMix64).
 fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {

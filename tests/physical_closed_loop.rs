@@ -4,10 +4,13 @@
 //!
 //! Checked in CI: both engines run the full 60 s (no divergence), every command they receive
 //! respects the same bounds (|u1|, |u2| ≤ 3 rad/s, |v| ≤ 1.5 m/s, |ω| ≤ 2 rad/s), and the ideal
-//! engine meets its targets. The physical targets of the issue (platform |l| < 1 cm and
-//! |θ̃| < 0.01 rad at 60 s; arm |l_m| < 2 mm, |θ̃_m| < 0.02 rad or still moving along Π) are a
-//! separate test marked `ignore` because they are not met yet: the steering moves at the input
-//! bound leave the physical arm far from the model (README, "The physical robot"). Run it with
+//! engine meets its targets. With orientation the physical robot meets the issue's targets too:
+//! platform |l| < 1 cm and |θ̃| < 0.01 rad over the last second, arm |l_m| < 2 mm and
+//! |θ̃_m| < 0.02 rad over the whole last 10 s; and its error curves stay within RMS 5 mm (l), 2 mm (l_m) and
+//! 0.02 rad (θ̃_m) of the ideal ones over the last 30 s (the same bounds: a difference larger
+//! than the target would mean the two runs agree only by luck). Without orientation the same
+//! physical targets (with ṡ ≥ 0.8·v2 instead of θ̃_m) are a separate test marked `ignore`
+//! because they are not met yet; run it with
 //! `cargo test --release --test physical_closed_loop -- --ignored` to see the figures.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
@@ -76,61 +79,96 @@ fn run(scenario: &str) -> (Rows, Rows) {
     )
 }
 
-#[test]
-fn both_engines_run_the_bounded_experiments_to_the_end_within_the_same_bounds() {
-    for scenario in ["bounded-orientation", "bounded-no-orientation"] {
-        let (ideal, physical) = run(scenario);
-        for (name, rows) in [("ideal", &ideal), ("physical", &physical)] {
-            assert_eq!(rows.rows.len(), 60_001, "{scenario} {name}: every tick");
-            for (column, bound) in [("u1", 3.0), ("u2", 3.0), ("v", 1.5), ("omega", 2.0)] {
-                let peak = rows.col(column).iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-                assert!(
-                    peak <= bound + 1e-9,
-                    "{scenario} {name}: |{column}| peaks at {peak} > {bound}"
-                );
-            }
+/// Every tick on both engines, inside the same bounds, and the ideal engine on target.
+fn check_bounds_and_ideal(scenario: &str, ideal: &Rows, physical: &Rows) {
+    for (name, rows) in [("ideal", ideal), ("physical", physical)] {
+        assert_eq!(rows.rows.len(), 60_001, "{scenario} {name}: every tick");
+        for (column, bound) in [("u1", 3.0), ("u2", 3.0), ("v", 1.5), ("omega", 2.0)] {
+            let peak = rows.col(column).iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            assert!(
+                peak <= bound + 1e-9,
+                "{scenario} {name}: |{column}| peaks at {peak} > {bound}"
+            );
         }
-        assert!(ideal.last("l").abs() < 0.01 && ideal.last("theta_err").abs() < 0.01);
-        assert!(ideal.last("l_m").abs() < 1e-3, "{scenario}: ideal l_m");
-        if scenario == "bounded-orientation" {
-            assert!(ideal.last("theta_m_err").abs() < 0.01);
-        }
+    }
+    assert!(ideal.last("l").abs() < 0.01 && ideal.last("theta_err").abs() < 0.01);
+    assert!(ideal.last("l_m").abs() < 1e-3, "{scenario}: ideal l_m");
+    if scenario == "bounded-orientation" {
+        assert!(ideal.last("theta_m_err").abs() < 0.01);
+    }
+}
+
+/// Ticks in the last `seconds` of a 60 001-row run.
+fn tail(rows: &Rows, name: &str, seconds: usize) -> Vec<f64> {
+    let c = rows.col(name);
+    c[c.len() - seconds * 1000 - 1..].to_vec()
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+fn rms_difference(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+/// The issue's physical targets: the platform's at 60 s (its law converges slowly, with a time
+/// constant of 8.9 s, on both engines alike, so over the last second), the arm's over the whole
+/// last 10 s (not at one instant: an arm that wanders may pass through the target at t = 60 s);
+/// and the RMS difference between the physical and the ideal error curves over the last 30 s.
+fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
+    let worst = |name: &str| {
+        let seconds = if name.ends_with("_m") || name.ends_with("_m_err") {
+            10
+        } else {
+            1
+        };
+        max_abs(&tail(physical, name, seconds))
+    };
+    let gap = |name: &str| rms_difference(&tail(ideal, name, 30), &tail(physical, name, 30));
+    eprintln!(
+        "{scenario}, physical: platform over the last 1 s max |l| = {:.3e} m, |θ̃| = {:.3e} rad; \
+         arm over the last 10 s max |l_m| = {:.3e} m, |θ̃_m| = {:.3e} rad; RMS physical − ideal over the last 30 s: l {:.3e} m, l_m {:.3e} m, \
+         θ̃_m {:.3e} rad",
+        worst("l"),
+        worst("theta_err"),
+        worst("l_m"),
+        worst("theta_m_err"),
+        gap("l"),
+        gap("l_m"),
+        gap("theta_m_err"),
+    );
+    assert!(worst("l") < 0.01, "{scenario}: platform |l|");
+    assert!(worst("theta_err") < 0.01, "{scenario}: platform |θ̃|");
+    assert!(worst("l_m") < 2e-3, "{scenario}: arm |l_m|");
+    assert!(gap("l") < 5e-3, "{scenario}: RMS Δl");
+    assert!(gap("l_m") < 2e-3, "{scenario}: RMS Δl_m");
+    if scenario == "bounded-orientation" {
+        assert!(worst("theta_m_err") < 0.02, "{scenario}: arm |θ̃_m|");
+        assert!(gap("theta_m_err") < 0.02, "{scenario}: RMS Δθ̃_m");
+    } else {
+        let s = tail(physical, "s_m", 10);
+        let rate = (s[s.len() - 1] - s[0]) / 10.0;
+        assert!(rate >= 0.08, "{scenario}: ṡ over the last 10 s = {rate}");
     }
 }
 
 #[test]
-#[ignore = "not met yet: fast steering moves leave the physical arm far from the model (issue 3)"]
-fn the_physical_robot_meets_the_paper_targets() {
-    for scenario in ["bounded-orientation", "bounded-no-orientation"] {
-        let (ideal, physical) = run(scenario);
-        let rms = |a: &[f64], b: &[f64]| {
-            (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
-        };
-        eprintln!(
-            "{scenario}: physical l = {:.3e}, θ̃ = {:.3e}, l_m = {:.3e}, θ̃_m = {:.3e}; RMS Δl_m = {:.3e} m",
-            physical.last("l"),
-            physical.last("theta_err"),
-            physical.last("l_m"),
-            physical.last("theta_m_err"),
-            rms(&ideal.col("l_m"), &physical.col("l_m"))
-        );
-        assert!(physical.last("l").abs() < 0.01, "{scenario}: platform l");
-        assert!(
-            physical.last("theta_err").abs() < 0.01,
-            "{scenario}: platform θ̃"
-        );
-        assert!(physical.last("l_m").abs() < 2e-3, "{scenario}: arm l_m");
-        if scenario == "bounded-orientation" {
-            assert!(
-                physical.last("theta_m_err").abs() < 0.02,
-                "{scenario}: arm θ̃_m"
-            );
-        } else {
-            // Still moving along Π over the last 10 s.
-            let s = physical.col("s_m");
-            let n = s.len();
-            let rate = (s[n - 1] - s[n - 10_001]) / 10.0;
-            assert!(rate >= 0.08, "{scenario}: ṡ over the last 10 s = {rate}");
-        }
-    }
+fn with_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_meets_the_targets() {
+    let (ideal, physical) = run("bounded-orientation");
+    check_bounds_and_ideal("bounded-orientation", &ideal, &physical);
+    check_physical_targets("bounded-orientation", &ideal, &physical);
+}
+
+#[test]
+fn without_orientation_both_engines_run_to_the_end_within_the_same_bounds() {
+    let (ideal, physical) = run("bounded-no-orientation");
+    check_bounds_and_ideal("bounded-no-orientation", &ideal, &physical);
+}
+
+#[test]
+#[ignore = "not met yet: without orientation the physical arm does not stay on Π (README, \"The physical robot\")"]
+fn without_orientation_the_physical_robot_meets_the_targets() {
+    let (ideal, physical) = run("bounded-no-orientation");
+    check_physical_targets("bounded-no-orientation", &ideal, &physical);
 }

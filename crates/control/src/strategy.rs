@@ -40,8 +40,13 @@ pub struct StrategyConfig {
     pub tolerance_rad: f64,
     /// Re-plan when σ_min(K_l) falls below this before convergence (orientation).
     pub replan_sigma: f64,
-    /// Re-plan when law (19) has neither converged nor halved its error for this long (s).
+    /// Re-plan when law (19), still more than 1 cm or 0.1 rad off, has not halved its error for
+    /// this long (s).
     pub local_timeout_s: f64,
+    /// Re-plan when a finished plan has left the arm farther than this from the path (m): the
+    /// model's plan lands exactly, a plant's lands off by its transmission errors times the
+    /// moves' length, and a shorter plan from nearer lands nearer.
+    pub landing_l_m: f64,
     /// Gain of l_m while following the kernel (1/s).
     pub follow_lambda_per_s: f64,
     /// Re-enter when the arm, once on the path, is pushed this far off it (m).
@@ -61,6 +66,7 @@ impl StrategyConfig {
             tolerance_rad: 1e-5,
             replan_sigma: 0.05,
             local_timeout_s: 10.0,
+            landing_l_m: 0.02,
             follow_lambda_per_s: 5.0,
             follow_replan_l_m: 5e-3,
             accel_max_rad_s2: f64::INFINITY,
@@ -74,6 +80,9 @@ const MAX_CANDIDATES: usize = 60;
 /// Bounds that define "on the path" for the strategy's own decisions.
 const ON_PATH_L_M: f64 = 1e-3;
 const ON_PATH_THETA_RAD: f64 = 0.01;
+
+/// Law (19) is abandoned on its timeout only this far off (in units of the bounds: 1 cm, 0.1 rad).
+const LOCAL_FAR_ERROR: f64 = 10.0;
 
 /// The larger of |l_m| and |θ̃_m| in units of their convergence bounds: below 1 is converged.
 fn local_error(errors: &ArmErrors) -> f64 {
@@ -283,6 +292,21 @@ const LONGEST_GOOD_S: f64 = 90.0;
 const SHORTEST_GOOD_S: f64 = 10.0;
 /// Means of ṡ over less than this are not judged (the start of a stretch may be slow).
 const WARM_UP_S: f64 = 5.0;
+/// An entry's first seconds keep |det K_s| at least this: near a fold the law needs inputs at
+/// the bound and amplifies any difference between plant and model by 1/det K_s (measured on
+/// the physical arm: entries at det K_s ≈ 0.01–0.04 left the path within 0.3 s).
+const ENTRY_MIN_DET: f64 = 0.1;
+const ENTRY_WELL_S: f64 = 2.0;
+
+/// A point of a kernel-following orbit, every `SAMPLE_EVERY` integration steps.
+struct OrbitSample {
+    q: [f64; 3],
+    s_m: f64,
+    /// |l_m| (m).
+    l_m: f64,
+    direction: [f64; 2],
+    det_k_s: f64,
+}
 
 /// Entries for the no-orientation mode: points of kernel-following orbits on the ideal model,
 /// each with how long s then advances at ≥ 95 % of v2 while staying on the path.
@@ -306,8 +330,7 @@ fn follow_entries(
                 let mut q = q0;
                 let mut s_guess = s0;
                 let mut dir: Option<[f64; 2]> = None;
-                let mut samples: Vec<([f64; 3], f64, f64, [f64; 2])> =
-                    Vec::with_capacity(steps / 50 + 1);
+                let mut samples: Vec<OrbitSample> = Vec::with_capacity(steps / 50 + 1);
                 let rate = |q: &[f64], s_guess: f64, dir: Option<[f64; 2]>| {
                     let (e, jac) = measure_arm(geometry, path, q, s_guess);
                     let (u, w) = follow_command(
@@ -327,13 +350,19 @@ fn follow_entries(
                         },
                         &mut d,
                     );
-                    (d, w, e)
+                    (d, w, e, jac.k_s.determinant())
                 };
                 for k in 0..=steps {
-                    let (k1, w, e) = rate(&q, s_guess, dir);
+                    let (k1, w, e, det) = rate(&q, s_guess, dir);
                     s_guess = e.s_m;
                     if k % SAMPLE_EVERY == 0 {
-                        samples.push((q, e.s_m, e.l_m.abs(), w));
+                        samples.push(OrbitSample {
+                            q,
+                            s_m: e.s_m,
+                            l_m: e.l_m.abs(),
+                            direction: w,
+                            det_k_s: det,
+                        });
                     }
                     if k == steps || !e.in_region {
                         break;
@@ -342,9 +371,9 @@ fn follow_entries(
                     let at = |d: &[f64; 3], f: f64| -> [f64; 3] {
                         [0, 1, 2].map(|i| q[i] + f * h * d[i])
                     };
-                    let (k2, _, _) = rate(&at(&k1, 0.5), s_guess, Some(w));
-                    let (k3, _, _) = rate(&at(&k2, 0.5), s_guess, Some(w));
-                    let (k4, _, _) = rate(&at(&k3, 1.0), s_guess, Some(w));
+                    let (k2, ..) = rate(&at(&k1, 0.5), s_guess, Some(w));
+                    let (k3, ..) = rate(&at(&k2, 0.5), s_guess, Some(w));
+                    let (k4, ..) = rate(&at(&k3, 1.0), s_guess, Some(w));
                     for i in 0..3 {
                         q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
                     }
@@ -353,7 +382,14 @@ fn follow_entries(
                 let dt = ORBIT_DT_S * SAMPLE_EVERY as f64;
                 let latest = (LATEST_ENTRY_S / dt) as usize;
                 let warm_up = (WARM_UP_S / dt) as usize;
-                for (a, (qa, sa, _, wa)) in samples.iter().enumerate().take(latest + 1) {
+                let well = (ENTRY_WELL_S / dt) as usize;
+                for (a, entry) in samples.iter().enumerate().take(latest + 1) {
+                    if samples[a..samples.len().min(a + well + 1)]
+                        .iter()
+                        .any(|p| p.det_k_s.abs() < ENTRY_MIN_DET)
+                    {
+                        continue;
+                    }
                     let longest = ((LONGEST_GOOD_S / dt) as usize).min(samples.len() - 1 - a);
                     // The good stretch from here: every mean ṡ from here on, past a warm-up,
                     // stays ≥ 95 % of v2 (not only the mean over the whole stretch), and the
@@ -361,18 +397,18 @@ fn follow_entries(
                     // Past the warm-up no half second may crawl either (a fold there makes the
                     // motion sensitive: the plant may turn back where the model went on).
                     let fails = |h: usize| {
-                        let sb = samples[a + h].1;
+                        let sb = samples[a + h].s_m;
                         let rate = |from: f64, span: f64| (sb - from) * v2_m_s.signum() / span;
-                        let slow = rate(*sa, h as f64 * dt) < 0.95 * v2_m_s.abs()
-                            || rate(samples[a + h - 1].1, dt) < 0.3 * v2_m_s.abs();
-                        (h >= warm_up && slow) || samples[a + h].2 >= ON_PATH_L_M
+                        let slow = rate(entry.s_m, h as f64 * dt) < 0.95 * v2_m_s.abs()
+                            || rate(samples[a + h - 1].s_m, dt) < 0.3 * v2_m_s.abs();
+                        (h >= warm_up && slow) || samples[a + h].l_m >= ON_PATH_L_M
                     };
                     let end = (1..=longest).find(|&h| fails(h)).unwrap_or(longest);
                     if end as f64 * dt >= SHORTEST_GOOD_S {
                         entries.push(Target {
-                            q: *qa,
+                            q: entry.q,
                             merit: end as f64 * dt,
-                            direction: Some(*wa),
+                            direction: Some(entry.direction),
                         });
                     }
                 }
@@ -413,6 +449,7 @@ impl Strategy {
                 "arm.strategy.follow_lambda_per_s",
                 config.follow_lambda_per_s,
             ),
+            ("arm.strategy.landing_l_m", config.landing_l_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ControlError::invalid(field, v, "must be finite and > 0"));
@@ -643,9 +680,11 @@ impl Strategy {
                         error: 1.0,
                     };
                 }
-                if sigma_min < self.config.replan_sigma
-                    || t_s - since_s > self.config.local_timeout_s
-                {
+                // A law that holds the arm near the path without quite meeting the bounds (a
+                // plant's steady offset) is kept: steering again would throw that away.
+                let stuck_far =
+                    t_s - since_s > self.config.local_timeout_s && now > LOCAL_FAR_ERROR;
+                if sigma_min < self.config.replan_sigma || stuck_far {
                     return self.begin(q, t_s, applied);
                 }
                 // A law that keeps closing in is left alone however long it takes (a plant with
@@ -743,6 +782,9 @@ impl Strategy {
             if let Some(s) = next.plan.segments.get(next.index) {
                 next.segment_budget_s = self.budget_s(s, q);
             }
+        }
+        if errors.l_m.abs() > self.config.landing_l_m {
+            return self.begin(q, t_s, applied);
         }
         match next.after {
             After::Local => ArmPhase::Local {

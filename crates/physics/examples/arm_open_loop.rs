@@ -2,7 +2,8 @@
 //! with the gear ratios its geometry gives:
 //! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1|hold] [trace | trace-interval-in-steps]`,
 //! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
-//! friction=… motor_gain=… motor_torque=… motor_integral=… spring=…`
+//! friction=… motor_gain=… motor_torque=… motor_integral=… spring=… shaft_far=… shaft_near=…`
+//! and `q0=θ1,θ2,θ3`
 //! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=…` for the solver. Prints the RMS
 //! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
 //! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
@@ -76,7 +77,20 @@ fn main() {
             -Vector3::y(),
         ])),
     );
-    let q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
+    let q0: [f64; 3] = named.iter().find_map(|a| a.strip_prefix("q0=")).map_or(
+        [0.3, 0.6732, -1.047_197_551_196_597_6],
+        |v| {
+            let q: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
+            [q[0], q[1], q[2]]
+        },
+    );
+    let named: Vec<String> = named
+        .into_iter()
+        .filter(|a| !a.starts_with("q0="))
+        .collect();
+    // `step`: a steering move of θ1 by −0.68 rad from t = 1 s, ramped at 5 rad/s² up to
+    // 1.3 rad/s and down, then hold.
+    let step = args.get(3).is_some_and(|a| a == "step");
     let links = vec![0.65, 0.65, 0.2];
     let mut spec = ArmSpec::for_links(links.clone());
     for a in &named {
@@ -94,6 +108,8 @@ fn main() {
             "motor_torque" => spec.motor_max_torque_n_m = v,
             "motor_integral" => spec.motor_integral_n_m_rad = v,
             "spring" => spec.spring_n_m = v,
+            "shaft_far" => spec.shaft_far_radius_m = v,
+            "shaft_near" => spec.shaft_near_radius_m = v,
             _ => panic!("unknown parameter {k}"),
         }
     }
@@ -109,7 +125,12 @@ fn main() {
     arm.assemble(&mut world, dnmm_physics::engine::ASSEMBLY_STEPS);
     let geometry = ArmGeometry::new(links, arm.gear_ratios.clone()).unwrap();
     let u = |t: f64| {
-        if hold {
+        if step {
+            ArmInput {
+                u1_rad_s: -1.3 * ((t - 1.0) / 0.26).min((1.78 - t) / 0.26).clamp(0.0, 1.0),
+                u2_rad_s: 0.0,
+            }
+        } else if hold {
             ArmInput {
                 u1_rad_s: 0.0,
                 u2_rad_s: 0.0,

@@ -95,7 +95,11 @@ impl ArmSpec {
             sine_radius_m: 0.01,
             cosine_radius_m: 0.01,
             shaft_near_radius_m: 0.02,
-            shaft_far_radius_m: 0.01,
+            // W2 meets the joint sphere D near D's pole, so the joint's torque reaches this
+            // contact through a lever of only ~2 cm; a wider W2 moves the contact out from the
+            // bevel apex and raises its torque capacity in proportion (measured: with 0.01 m,
+            // stopping a 0.68 rad move of joint 1 under gravity let joint 2 slip 0.15 rad).
+            shaft_far_radius_m: 0.03,
             joint_sphere_radius_m: 0.1,
             gear_preload_n: 300.0,
             drive_preload_n: 300.0,
@@ -164,6 +168,13 @@ pub struct Arm {
     /// The two arm servos: joint 1 (u1) and the first input wheel (u2).
     pub servos: [Servo; 2],
 }
+
+/// Stroke of a sine shaft's axial spring each way (m). Its contact with the sine wheel is a
+/// bevel pair pressed axially: a shaft free to slide centimetres can wedge W1 past the sine
+/// wheel until the contact normal is nearly radial, where holding the axial preload takes
+/// kilonewtons (measured: 3.2 kN, then the contact sank 5 mm and the guard stopped the run).
+/// A stop 3 mm out keeps the wedge away and the preload's travel (tenths of a millimetre).
+const AXIAL_SHAFT_TRAVEL_M: f32 = 0.001;
 
 /// The spin axis of a wheel's cylindrical joint (see `Builder::mounted_wheel`).
 const INPUT_SPIN_AXIS: JointAxis = JointAxis::AngY;
@@ -386,7 +397,7 @@ impl Builder<'_> {
             (link, world_from_link, center_link),
             basis,
             locked,
-            force_n,
+            (force_n, 0.05),
             mass,
         );
         (link, wheel, j)
@@ -400,12 +411,12 @@ impl Builder<'_> {
         (link, world_from_link, center_link): (RigidBodyHandle, &Isometry3<f64>, Vector3<f64>),
         basis: UnitQuaternion<f64>,
         locked: JointAxesMask,
-        force_n: f64,
+        (force_n, travel_m): (f64, f32),
         mass: MassProperties,
     ) -> (RigidBodyHandle, ImpulseJointHandle) {
         let pose = world_from_link * Translation3::from(center_link);
         let body = self.body(name.to_owned(), &pose, mass);
-        let j = self.spring_joint(link, body, center_link, basis, locked, force_n, 0.05);
+        let j = self.spring_joint(link, body, center_link, basis, locked, force_n, travel_m);
         self.springs.push((format!("{name} spring"), force_n.abs()));
         (body, j)
     }
@@ -450,7 +461,7 @@ impl Builder<'_> {
             (link, world_from_link, center_link),
             basis,
             locked,
-            force_n,
+            (force_n, AXIAL_SHAFT_TRAVEL_M),
             mass,
         )
         .0

@@ -285,6 +285,7 @@ impl Scenario {
                 tolerance_rad: st.tolerance_rad,
                 replan_sigma: st.replan_sigma,
                 local_timeout_s: st.local_timeout_s,
+                landing_l_m: st.landing_l_m,
                 follow_lambda_per_s: st.follow_lambda_per_s,
                 follow_replan_l_m: st.follow_replan_l_m,
                 accel_max_rad_s2: st.accel_max_rad_s2.unwrap_or(f64::INFINITY),

@@ -278,8 +278,11 @@ pub struct ArmStrategy {
     pub tolerance_rad: f64,
     /// Re-plan when σ_min(K_l) falls below this before convergence.
     pub replan_sigma: f64,
-    /// Re-plan when law (19) has not converged after this long (s).
+    /// Re-plan when law (19), still more than 1 cm or 0.1 rad off, has not halved its error for
+    /// this long (s).
     pub local_timeout_s: f64,
+    /// Re-plan when a finished plan has left the arm farther than this from the path (m).
+    pub landing_l_m: f64,
     /// Gain on l_m while following the path without orientation (1/s).
     pub follow_lambda_per_s: f64,
     /// Re-enter when the arm is pushed this far off the path while following (m).
@@ -298,6 +301,7 @@ impl Default for ArmStrategy {
             tolerance_rad: c.tolerance_rad,
             replan_sigma: c.replan_sigma,
             local_timeout_s: c.local_timeout_s,
+            landing_l_m: c.landing_l_m,
             follow_lambda_per_s: c.follow_lambda_per_s,
             follow_replan_l_m: c.follow_replan_l_m,
             accel_max_rad_s2: None,
