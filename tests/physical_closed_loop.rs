@@ -2,16 +2,15 @@
 //! physical engine in lockstep with the same controller, limits and scenario file
 //! (`bounded-orientation`, `bounded-no-orientation`, gravity on, steer-then-follow).
 //!
-//! Checked in CI: both engines run the full 60 s (no divergence), every command they receive
-//! respects the same bounds (|u1|, |u2| ≤ 3 rad/s, |v| ≤ 1.5 m/s, |ω| ≤ 2 rad/s), and the ideal
-//! engine meets its targets. With orientation the physical robot meets the targets too:
-//! platform |l| < 1 cm and |θ̃| < 0.01 rad over the last second, arm |l_m| < 2 mm and
-//! |θ̃_m| < 0.02 rad over the whole last 10 s; and its error curves stay within RMS 5 mm (l), 2 mm (l_m) and
-//! 0.02 rad (θ̃_m) of the ideal ones over the last 30 s (the same bounds: a difference larger
-//! than the target would mean the two runs agree only by luck). Without orientation the same
-//! physical targets (with ṡ ≥ 0.8·v2 instead of θ̃_m) are a separate test marked `ignore`
-//! because they are not met yet; run it with
-//! `cargo test --release --test physical_closed_loop -- --ignored` to see the figures.
+//! Both engines run the full 60 s (no divergence), every command they receive respects the
+//! same bounds (|u1|, |u2| ≤ 3 rad/s, |v| ≤ 1.5 m/s, |ω| ≤ 2 rad/s), and the ideal engine
+//! meets its targets. The physical robot meets the targets: platform |l| < 1 cm and
+//! |θ̃| < 0.01 rad over the last second (its law converges with a time constant of 8.9 s on
+//! both engines alike), arm |l_m| < 2 mm over the whole last 10 s (not at one instant: an arm
+//! that wanders may pass through the target at t = 60 s), with |θ̃_m| < 0.02 rad (orientation)
+//! or ṡ ≥ 0.8·v2 over the last 10 s (no orientation). Its error curves stay within RMS 5 mm
+//! (l), 2 mm (l_m) and, with orientation, 0.02 rad (θ̃_m) of the ideal ones over the last 30 s:
+//! the same scale as the targets, so that the two engines agree, not only both converge.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -161,14 +160,9 @@ fn with_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_me
 }
 
 #[test]
-fn without_orientation_both_engines_run_to_the_end_within_the_same_bounds() {
+fn without_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_meets_the_targets()
+{
     let (ideal, physical) = run("bounded-no-orientation");
     check_bounds_and_ideal("bounded-no-orientation", &ideal, &physical);
-}
-
-#[test]
-#[ignore = "not met yet: without orientation the physical arm does not stay on Π (README, \"The physical robot\")"]
-fn without_orientation_the_physical_robot_meets_the_targets() {
-    let (ideal, physical) = run("bounded-no-orientation");
     check_physical_targets("bounded-no-orientation", &ideal, &physical);
 }

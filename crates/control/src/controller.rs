@@ -39,6 +39,8 @@ pub struct ControllerState {
     pub arm_s_m: f64,
     /// What the arm is doing (the paper's law alone without a strategy).
     pub arm_phase: ArmPhase,
+    /// The arm command applied at the last tick (u1, u2) (rad/s).
+    pub arm_applied_rad_s: [f64; 2],
 }
 
 /// Everything one evaluation computes, for actuation and for logging.
@@ -197,6 +199,7 @@ impl Controller {
             arm_phase: self.strategy.as_ref().map_or(ArmPhase::Paper, |s| {
                 s.begin(&sensors.joints_rad, 0.0, [0.0; 2])
             }),
+            arm_applied_rad_s: [0.0; 2],
         }
     }
 
@@ -242,6 +245,16 @@ impl Controller {
                     let over = u.amax() / strategy.config().u_max_rad_s;
                     (over > 1.0).then(|| [u.x / over, u.y / over])
                 }
+            };
+            // Steering ramps its own moves; law (19) after it starts from its last command
+            // under the same bound on |u̇| (a step excites the passive joints). Kernel
+            // following is not limited: its command turns fast near folds, and lagging there
+            // leaves the path (measured: the ideal acceptance fell below 95 %).
+            let u = if matches!(state.arm_phase, ArmPhase::Steer(_) | ArmPhase::Follow(_)) {
+                u
+            } else {
+                let target = u.unwrap_or([requested_arm.u1_rad_s, requested_arm.u2_rad_s]);
+                Some(strategy.rate_limited(target, state.arm_applied_rad_s))
             };
             if let Some([u1, u2]) = u {
                 requested_arm = ArmInput {
@@ -302,6 +315,7 @@ impl Controller {
             platform_s_m: output.platform.s_m,
             arm_s_m: output.arm.s_m,
             arm_phase,
+            arm_applied_rad_s: [output.command.arm.u1_rad_s, output.command.arm.u2_rad_s],
         }
     }
 }

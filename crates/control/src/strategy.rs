@@ -51,7 +51,11 @@ pub struct StrategyConfig {
     pub follow_lambda_per_s: f64,
     /// Re-enter when the arm, once on the path, is pushed this far off it (m).
     pub follow_replan_l_m: f64,
-    /// Bound of |u̇1| and |u̇2| while steering (rad/s²; ∞: moves start and stop at once).
+    /// Integral gain on l_m while following (1/s²; 0: none): a plant's slow bias (slip in the
+    /// transmissions, sag under gravity) otherwise holds l_m off by bias/λ.
+    pub follow_integral_per_s2: f64,
+    /// Bound of |u̇1| and |u̇2| of the strategy's commands (rad/s²; ∞: none): steering moves
+    /// ramp up and brake under it, and law (19) after them is rate-limited by it.
     pub accel_max_rad_s2: f64,
 }
 
@@ -69,6 +73,7 @@ impl StrategyConfig {
             landing_l_m: 0.02,
             follow_lambda_per_s: 5.0,
             follow_replan_l_m: 5e-3,
+            follow_integral_per_s2: 0.0,
             accel_max_rad_s2: f64::INFINITY,
         }
     }
@@ -140,6 +145,8 @@ pub struct FollowState {
     direction: [f64; 2],
     on_path: bool,
     window: (f64, f64),
+    /// ∫ l_m dt since following began (m·s), for the integral action.
+    l_m_integral_m_s: f64,
 }
 
 /// The arm's part of the controller state.
@@ -247,7 +254,7 @@ fn on_path(geometry: &ArmGeometry, path: &dyn Path, s_m: f64, phi_rad: f64) -> V
 /// The bounded kernel-following command at `q` (no orientation) and the direction it used.
 fn follow_command(
     jac: &ArmJacobians,
-    errors: &ArmErrors,
+    l_m_feedback: f64,
     previous: Option<[f64; 2]>,
     v2_m_s: f64,
     lambda_per_s: f64,
@@ -270,7 +277,7 @@ fn follow_command(
         w = -w;
     }
     let speed = (v2_m_s.abs() / rs.dot(&w).abs().max(1e-12)).min(u_max);
-    let mut u = speed * w - lambda_per_s * errors.l_m * r / r.norm_squared().max(1e-12);
+    let mut u = speed * w - lambda_per_s * l_m_feedback * r / r.norm_squared().max(1e-12);
     let over = u.amax() / u_max;
     if over > 1.0 {
         u /= over;
@@ -335,7 +342,7 @@ fn follow_entries(
                     let (e, jac) = measure_arm(geometry, path, q, s_guess);
                     let (u, w) = follow_command(
                         &jac,
-                        &e,
+                        e.l_m,
                         dir,
                         v2_m_s,
                         config.follow_lambda_per_s,
@@ -450,9 +457,22 @@ impl Strategy {
                 config.follow_lambda_per_s,
             ),
             ("arm.strategy.landing_l_m", config.landing_l_m),
+            ("arm.strategy.local_timeout_s", config.local_timeout_s),
+            ("arm.strategy.follow_replan_l_m", config.follow_replan_l_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ControlError::invalid(field, v, "must be finite and > 0"));
+            }
+        }
+        for (field, v) in [
+            ("arm.strategy.replan_sigma", config.replan_sigma),
+            (
+                "arm.strategy.follow_integral_per_s2",
+                config.follow_integral_per_s2,
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ControlError::invalid(field, v, "must be finite and >= 0"));
             }
         }
         if config.accel_max_rad_s2.is_nan() || config.accel_max_rad_s2 <= 0.0 {
@@ -641,13 +661,26 @@ impl Strategy {
         [0.0; 2]
     }
 
+    /// `target` moved towards from `previous` by at most the bound on |u̇| over one period.
+    #[must_use]
+    pub fn rate_limited(&self, target: [f64; 2], previous: [f64; 2]) -> [f64; 2] {
+        let step = self.config.accel_max_rad_s2 * self.config.period_s;
+        [0, 1].map(|i| previous[i] + (target[i] - previous[i]).clamp(-step, step))
+    }
+
+    /// l_m plus the integral action, in metres of l_m: λ·this is the correction's rate.
+    fn follow_feedback(&self, l_m: f64, integral_m_s: f64) -> f64 {
+        let lambda = self.config.follow_lambda_per_s;
+        l_m + self.config.follow_integral_per_s2 / lambda * integral_m_s
+    }
+
     /// The command of kernel following.
     #[must_use]
     pub fn follow(&self, f: &FollowState, jac: &ArmJacobians, e: &ArmErrors) -> [f64; 2] {
         let v2 = self.v2_m_s.unwrap_or(0.0);
         follow_command(
             jac,
-            e,
+            self.follow_feedback(e.l_m, f.l_m_integral_m_s),
             Some(f.direction),
             v2,
             self.config.follow_lambda_per_s,
@@ -713,9 +746,17 @@ impl Strategy {
                 if pushed_off || stalled {
                     return self.begin(q, t_s, applied);
                 }
+                // Integrated once on the path, and clamped: the integral stands for a slow
+                // bias of the plant (transmission slip, sag), never more than the re-entry bound.
+                let mut integral = f.l_m_integral_m_s;
+                if on_path && self.config.follow_integral_per_s2 > 0.0 {
+                    let most = self.config.follow_lambda_per_s * self.config.follow_replan_l_m
+                        / self.config.follow_integral_per_s2;
+                    integral = (integral + errors.l_m * self.config.period_s).clamp(-most, most);
+                }
                 let (_, direction) = follow_command(
                     jac,
-                    errors,
+                    self.follow_feedback(errors.l_m, integral),
                     Some(f.direction),
                     v2,
                     self.config.follow_lambda_per_s,
@@ -725,6 +766,7 @@ impl Strategy {
                     direction,
                     on_path,
                     window,
+                    l_m_integral_m_s: integral,
                 })
             }
         }
@@ -795,7 +837,7 @@ impl Strategy {
                 let v2 = self.v2_m_s.unwrap_or(0.0);
                 let (_, direction) = follow_command(
                     jac,
-                    errors,
+                    errors.l_m,
                     direction,
                     v2,
                     self.config.follow_lambda_per_s,
@@ -805,6 +847,7 @@ impl Strategy {
                     direction,
                     on_path: false,
                     window: (t_s, errors.s_m),
+                    l_m_integral_m_s: 0.0,
                 })
             }
         }

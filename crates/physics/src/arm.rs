@@ -107,9 +107,12 @@ impl ArmSpec {
             friction: 2.0,
             part_kg: 0.2,
             mount_kg: 0.5,
-            motor_gain_n_m_s: 50.0,
-            motor_max_torque_n_m: 50.0,
-            motor_integral_n_m_rad: 1_000.0,
+            // Stiff enough for an 8 kg arm reaching 1.4 m: at 1000 N·m/rad and 50 N·m·s/rad
+            // the arm swung on joint 1's servo at about 2.5 Hz after every move (measured:
+            // ±0.02 rad, ±5 cm at the end effector), which the passive joints picked up.
+            motor_gain_n_m_s: 200.0,
+            motor_max_torque_n_m: 150.0,
+            motor_integral_n_m_rad: 10_000.0,
         }
     }
 }

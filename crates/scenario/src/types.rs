@@ -287,6 +287,8 @@ pub struct ArmStrategy {
     pub follow_lambda_per_s: f64,
     /// Re-enter when the arm is pushed this far off the path while following (m).
     pub follow_replan_l_m: f64,
+    /// Integral gain on l_m while following (1/s²; 0: none).
+    pub follow_integral_per_s2: f64,
     /// Bound of |u̇1| and |u̇2| while steering (rad/s²); none if omitted.
     pub accel_max_rad_s2: Option<f64>,
 }
@@ -304,6 +306,7 @@ impl Default for ArmStrategy {
             landing_l_m: c.landing_l_m,
             follow_lambda_per_s: c.follow_lambda_per_s,
             follow_replan_l_m: c.follow_replan_l_m,
+            follow_integral_per_s2: c.follow_integral_per_s2,
             accel_max_rad_s2: None,
         }
     }
