@@ -1,5 +1,6 @@
-//! Cost of one physics step of the whole robot (platform, 3-link arm, two ball gears: 26 bodies,
-//! 13 rolling contacts) at a few solver settings, with all four actuators driven.
+//! Cost of 1 ms of simulated time of the whole robot (platform, 3-link arm, two ball gears:
+//! 20 bodies, 13 rolling contacts) at a few solver settings, with all four actuators driven:
+//! the real-time factor of a physical run is 1 ms over this cost.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -44,11 +45,14 @@ fn robot(solver: SolverSettings) -> PhysicalEngine {
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("robot-step");
     group.sample_size(30);
+    // One iteration advances 1 ms of simulated time (two steps at dt = 0.5 ms), so a cost of
+    // 50 µs is 20× real time.
     for (label, dt, substeps, pgs) in [
-        ("dt1ms-8sub-2pgs", 1e-3, 8, 2),
-        ("dt1ms-4sub-2pgs", 1e-3, 4, 2),
-        ("dt2ms-8sub-2pgs", 2e-3, 8, 2),
-        ("dt1ms-8sub-8pgs", 1e-3, 8, 8),
+        ("1ms-of-sim/dt1ms-8sub-8pgs", 1e-3, 8, 8),
+        ("1ms-of-sim/dt1ms-16sub-8pgs", 1e-3, 16, 8),
+        ("1ms-of-sim/dt0.5ms-16sub-4pgs", 5e-4, 16, 4),
+        ("1ms-of-sim/dt1ms-8sub-2pgs", 1e-3, 8, 2),
+        ("1ms-of-sim/dt1ms-4sub-2pgs", 1e-3, 4, 2),
     ] {
         let settings = SolverSettings {
             dt_s: dt,
@@ -57,7 +61,7 @@ fn bench(c: &mut Criterion) {
             ..SolverSettings::default()
         };
         let mut engine = robot(settings);
-        group.bench_function(label, |b| b.iter(|| engine.step(dt)));
+        group.bench_function(label, |b| b.iter(|| engine.step(1e-3)));
     }
     group.finish();
 }
