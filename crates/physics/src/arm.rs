@@ -89,7 +89,10 @@ impl ArmSpec {
         }
         Self {
             link_lengths_m,
-            link_kg: 0.3,
+            // A 0.65 m aluminium tube. Lighter links than the 0.2–0.8 kg parts they carry
+            // condition the solver badly (measured at 0.3 kg: joint 3 5.1° RMS open loop, gravity
+            // off; at 0.6 kg 2.6°); at 1 kg stopping a joint-1 move makes joint 2 slip 0.3 rad.
+            link_kg: 0.6,
             ball_radius_m: 0.02,
             input_radii_m,
             sine_radius_m: 0.01,
