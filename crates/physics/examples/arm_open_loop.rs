@@ -8,13 +8,14 @@
 //! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
 //! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
 //! measured ratio (spins about the joints' own axes, relative to the carrying link) against the
-//! ratio the geometry gives.
+//! ratio the geometry gives. The comparison itself is `dnmm_physics::arm_rig`, which
+//! `tests/physical_arm.rs` checks.
 #![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
-use dnmm_control::{ArmGeometry, ArmInput};
-use dnmm_physics::arm::{Arm, ArmPlacement, ArmSpec};
-use dnmm_physics::parts::{SolverSettings, new_world};
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use dnmm_control::ArmInput;
+use dnmm_physics::arm::ArmSpec;
+use dnmm_physics::arm_rig::{ArmRig, sine_inputs};
+use dnmm_physics::parts::SolverSettings;
 use rapier3d::prelude::*;
 
 fn main() {
@@ -58,25 +59,6 @@ fn main() {
     let constant = args.get(3).is_some_and(|a| a == "constant");
     let only_u1 = args.get(3).is_some_and(|a| a == "u1");
     let hold = args.get(3).is_some_and(|a| a == "hold");
-    let mut world = new_world(&settings, [0.0, 0.0, -gravity]);
-    if let Some(f) = friction_in_bias {
-        world.integration_parameters.friction_in_bias_pass = f == 1;
-    }
-    if let Some(n) = stab {
-        world
-            .integration_parameters
-            .num_internal_stabilization_iterations = n;
-    }
-    let base = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
-    // K_0: x forward, y up, z = n̂ = −Y.
-    let base_from_k0 = Isometry3::from_parts(
-        Translation3::identity(),
-        UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
-            Vector3::x(),
-            Vector3::z(),
-            -Vector3::y(),
-        ])),
-    );
     let q0: [f64; 3] = named.iter().find_map(|a| a.strip_prefix("q0=")).map_or(
         [0.3, 0.6732, -1.047_197_551_196_597_6],
         |v| {
@@ -113,17 +95,16 @@ fn main() {
             _ => panic!("unknown parameter {k}"),
         }
     }
-    let mut arm = Arm::build(
-        &mut world,
-        spec,
-        &ArmPlacement {
-            base,
-            base_from_k0,
-            joints_rad: q0.to_vec(),
-        },
-    );
-    arm.assemble(&mut world, dnmm_physics::engine::ASSEMBLY_STEPS);
-    let geometry = ArmGeometry::new(links, arm.gear_ratios.clone()).unwrap();
+    let mut rig = ArmRig::new(spec, &settings, gravity, &q0).unwrap();
+    // Solver switches for experiments; the assembly ran with the defaults.
+    if let Some(f) = friction_in_bias {
+        rig.world.integration_parameters.friction_in_bias_pass = f == 1;
+    }
+    if let Some(n) = stab {
+        rig.world
+            .integration_parameters
+            .num_internal_stabilization_iterations = n;
+    }
     let u = |t: f64| {
         if step {
             ArmInput {
@@ -140,23 +121,21 @@ fn main() {
                 u1_rad_s: 0.0,
                 u2_rad_s: 1.0,
             }
-        } else {
+        } else if only_u1 {
             ArmInput {
-                u1_rad_s: (1.3 * t).sin(),
-                u2_rad_s: if only_u1 {
-                    0.0
-                } else {
-                    2.0 * (0.7 * t + 0.5).sin()
-                },
+                u2_rad_s: 0.0,
+                ..sine_inputs(t)
             }
+        } else {
+            sine_inputs(t)
         }
     };
     let dt = settings.dt_s;
-    let (mut ideal, mut sq) = (q0, [0.0; 3]);
+    let mut sq = [0.0; 3];
     let steps = (10.0 / dt) as usize;
     let started = std::time::Instant::now();
     // Per-stage measured ratios: Σ|ω_out| against Σ|ω_in · f(θ)|, spins relative to the carrier.
-    let named_bodies = arm.bodies.clone();
+    let named_bodies = rig.arm.bodies.clone();
     let body = |name: &str| {
         named_bodies
             .iter()
@@ -165,29 +144,12 @@ fn main() {
     };
     let mut stage_sums = [[0.0_f64; 2]; 7];
     let mut last_q = q0.to_vec();
-    let mut slip_sums = vec![[0.0_f64; 2]; arm.contacts.len()];
     for k in 0..steps {
         let cmd = u(k as f64 * dt);
-        arm.drive(&mut world, cmd.u1_rad_s, cmd.u2_rad_s);
-        arm.step_servos(&mut world);
-        world.step();
-        // The ideal arm under the same held input, RK4.
-        let f = |q: &[f64; 3]| {
-            let mut d = [0.0; 3];
-            geometry.joint_rates(q, cmd, &mut d);
-            d
-        };
-        let add = |q: &[f64; 3], d: &[f64; 3], h: f64| {
-            [q[0] + h * d[0], q[1] + h * d[1], q[2] + h * d[2]]
-        };
-        let k1 = f(&ideal);
-        let k2 = f(&add(&ideal, &k1, 0.5 * dt));
-        let k3 = f(&add(&ideal, &k2, 0.5 * dt));
-        let k4 = f(&add(&ideal, &k3, dt));
-        for i in 0..3 {
-            ideal[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        let phys = arm.joint_angles(&world, base);
+        rig.step(cmd);
+        let phys = rig.physical_rad().to_vec();
+        let ideal = rig.ideal_rad().to_vec();
+        let (world, arm) = (&rig.world, &rig.arm);
         {
             let w =
                 |h: Option<RigidBodyHandle>| h.map_or(Vector::ZERO, |h| world.bodies[h].angvel());
@@ -234,28 +196,6 @@ fn main() {
                 s[1] += i;
             }
             last_q.clone_from(&phys);
-            for (slot, ci) in slip_sums.iter_mut().zip(0..arm.contacts.len()) {
-                let [c1, c2] = arm.contacts[ci].colliders;
-                let Some(pair) = world.contact_pair(c1, c2) else {
-                    continue;
-                };
-                for m in pair.solver_manifolds() {
-                    let n = m.data.normal;
-                    for sc in &m.data.solver_contacts {
-                        let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
-                        let p = (p1 + p2) * 0.5;
-                        let v = |h: Option<RigidBodyHandle>| {
-                            h.map_or(Vector::ZERO, |h| world.bodies[h].velocity_at_point(p))
-                        };
-                        let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
-                        let t = rel - n * rel.dot(n);
-                        let link = arm.links[if ci < 5 { 0 } else { 1 }];
-                        let va = v(m.data.rigid_body1) - world.bodies[link].velocity_at_point(p);
-                        slot[0] += f64::from(t.length());
-                        slot[1] += f64::from((va - n * va.dot(n)).length());
-                    }
-                }
-            }
         }
         for i in 0..3 {
             sq[i] += (phys[i] - ideal[i]).powi(2);
@@ -268,7 +208,10 @@ fn main() {
                 phys.iter()
                     .map(|v| (v * 1e3).round() / 1e3)
                     .collect::<Vec<_>>(),
-                ideal.map(|v| (v * 1e3).round() / 1e3)
+                ideal
+                    .iter()
+                    .map(|v| (v * 1e3).round() / 1e3)
+                    .collect::<Vec<_>>()
             );
             let forces: Vec<String> = arm
                 .contact_readings(&world)
@@ -310,6 +253,7 @@ fn main() {
         }
     }
     let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());
+    let (world, arm) = (&rig.world, &rig.arm);
     let forces: Vec<String> = arm
         .contact_readings(&world)
         .iter()
@@ -317,13 +261,6 @@ fn main() {
         .map(|(r, c)| format!("{}: {:.1} N", c.name, r.normal_force_n))
         .collect();
     println!("gear ratios from the geometry {:?}", arm.gear_ratios);
-    for (c, s) in arm.contacts.iter().zip(&slip_sums) {
-        println!(
-            "{}: slip / rolling speed {:.3} %",
-            c.name,
-            100.0 * s[0] / s[1]
-        );
-    }
     let rs = &arm.spec;
     let design = [
         rs.input_radii_m[0] / rs.sine_radius_m,

@@ -8,6 +8,7 @@
 //! [`dnmm_engine::Engine`]), logging.
 
 pub mod arm;
+pub mod arm_rig;
 pub mod convert;
 pub mod engine;
 pub mod parts;

@@ -1,0 +1,144 @@
+//! The whole arm on a fixed base, open loop, beside its ideal model: the comparison behind the
+//! "whole arm" figures. The base holds K_0 with x forward, y up and n̂ = −Y, 0.3 m above the
+//! origin; both arms receive the same input, held over each physics step, and the ideal one
+//! integrates (3)–(4) by RK4 with the gear ratios the physical geometry gives.
+
+use crate::arm::{Arm, ArmPlacement, ArmSpec};
+use crate::engine::ASSEMBLY_STEPS;
+use crate::parts::{SolverSettings, new_world};
+use dnmm_control::{ArmGeometry, ArmInput, ControlError};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+/// The physical arm and its ideal twin, stepping together.
+pub struct ArmRig {
+    /// The world (public for diagnostics).
+    pub world: PhysicsWorld,
+    /// The fixed base.
+    pub base: RigidBodyHandle,
+    /// The physical arm.
+    pub arm: Arm,
+    geometry: ArmGeometry,
+    ideal_rad: Vec<f64>,
+    physical_rad: Vec<f64>,
+    dt_s: f64,
+}
+
+impl ArmRig {
+    /// Builds and assembles the arm at `q0_rad` under gravity `gravity_m_s2` (down).
+    ///
+    /// # Errors
+    /// A spec whose link lengths or derived gear ratios the ideal model rejects.
+    pub fn new(
+        spec: ArmSpec,
+        settings: &SolverSettings,
+        gravity_m_s2: f64,
+        q0_rad: &[f64],
+    ) -> Result<Self, ControlError> {
+        let mut world = new_world(settings, [0.0, 0.0, -gravity_m_s2]);
+        let base =
+            world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
+        let base_from_k0 = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
+                Vector3::x(),
+                Vector3::z(),
+                -Vector3::y(),
+            ])),
+        );
+        let links = spec.link_lengths_m.clone();
+        let mut arm = Arm::build(
+            &mut world,
+            spec,
+            &ArmPlacement {
+                base,
+                base_from_k0,
+                joints_rad: q0_rad.to_vec(),
+            },
+        );
+        arm.assemble(&mut world, ASSEMBLY_STEPS);
+        let geometry = ArmGeometry::new(links, arm.gear_ratios.clone())?;
+        let physical_rad = arm.joint_angles(&world, base);
+        Ok(Self {
+            world,
+            base,
+            arm,
+            geometry,
+            ideal_rad: q0_rad.to_vec(),
+            physical_rad,
+            dt_s: settings.dt_s,
+        })
+    }
+
+    /// One physics step of both arms under `input`.
+    pub fn step(&mut self, input: ArmInput) {
+        self.arm
+            .drive(&mut self.world, input.u1_rad_s, input.u2_rad_s);
+        self.arm.step_servos(&mut self.world);
+        self.world.step();
+        self.physical_rad = self.arm.joint_angles(&self.world, self.base);
+        let n = self.ideal_rad.len();
+        let rates = |q: &[f64]| {
+            let mut d = vec![0.0; n];
+            self.geometry.joint_rates(q, input, &mut d);
+            d
+        };
+        let along = |q: &[f64], d: &[f64], h: f64| -> Vec<f64> {
+            q.iter().zip(d).map(|(q, d)| q + h * d).collect()
+        };
+        let h = self.dt_s;
+        let q = &self.ideal_rad;
+        let k1 = rates(q);
+        let k2 = rates(&along(q, &k1, 0.5 * h));
+        let k3 = rates(&along(q, &k2, 0.5 * h));
+        let k4 = rates(&along(q, &k3, h));
+        for i in 0..n {
+            self.ideal_rad[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+
+    /// Joint angles of the physical arm (rad).
+    #[must_use]
+    pub fn physical_rad(&self) -> &[f64] {
+        &self.physical_rad
+    }
+
+    /// Joint angles of the ideal arm (rad).
+    #[must_use]
+    pub fn ideal_rad(&self) -> &[f64] {
+        &self.ideal_rad
+    }
+
+    /// Runs `duration_s` under `input(t)` and returns the RMS joint-angle difference per joint
+    /// (rad), sampled after every step.
+    pub fn rms_difference_rad(
+        &mut self,
+        duration_s: f64,
+        input: impl Fn(f64) -> ArmInput,
+    ) -> Vec<f64> {
+        let steps = (duration_s / self.dt_s).round() as usize;
+        let mut sq = vec![0.0; self.ideal_rad.len()];
+        for k in 0..steps {
+            self.step(input(k as f64 * self.dt_s));
+            for (s, (p, i)) in sq
+                .iter_mut()
+                .zip(self.physical_rad.iter().zip(&self.ideal_rad))
+            {
+                *s += (p - i).powi(2);
+            }
+        }
+        sq.iter()
+            .map(|s| (s / steps.max(1) as f64).sqrt())
+            .collect()
+    }
+}
+
+/// The open-loop inputs of the whole-arm comparison: u1 = sin 1.3t, u2 = 2 sin(0.7t + 0.5)
+/// (rad/s), both within the bounds and moving every joint through a range of configurations.
+#[must_use]
+pub fn sine_inputs(t_s: f64) -> ArmInput {
+    ArmInput {
+        u1_rad_s: (1.3 * t_s).sin(),
+        u2_rad_s: 2.0 * (0.7 * t_s + 0.5).sin(),
+    }
+}
