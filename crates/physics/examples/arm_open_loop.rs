@@ -214,13 +214,13 @@ fn main() {
                     .collect::<Vec<_>>()
             );
             let forces: Vec<String> = arm
-                .contact_readings(&world)
+                .contact_readings(world)
                 .iter()
                 .map(|r| format!("{:.0}", r.normal_force_n))
                 .collect();
             println!("  contact forces (N): {}", forces.join(" "));
             let slips: Vec<String> = arm
-                .contact_readings(&world)
+                .contact_readings(world)
                 .iter()
                 .map(|r| format!("{:.1}", r.slip_m_s * 1e3))
                 .collect();
@@ -255,7 +255,7 @@ fn main() {
     let rms = sq.map(|s| (s / steps as f64).sqrt().to_degrees());
     let (world, arm) = (&rig.world, &rig.arm);
     let forces: Vec<String> = arm
-        .contact_readings(&world)
+        .contact_readings(world)
         .iter()
         .zip(&arm.contacts)
         .map(|(r, c)| format!("{}: {:.1} N", c.name, r.normal_force_n))
@@ -280,7 +280,7 @@ fn main() {
     }
     println!("final contact forces: {}", forces.join(", "));
     let gaps: Vec<String> = arm
-        .contact_gaps_m(&world)
+        .contact_gaps_m(world)
         .iter()
         .map(|g| format!("{:.3}", g * 1e3))
         .collect();
