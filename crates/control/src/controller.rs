@@ -240,7 +240,16 @@ impl Controller {
                 ArmPhase::Steer(steer) => Some(strategy.steer_command(steer, &sensors.joints_rad)),
                 ArmPhase::Follow(f) => Some(strategy.follow(f, &jac, &arm)),
                 ArmPhase::Local { .. } | ArmPhase::Paper => {
-                    // Law (19), bounded as a whole to the strategy's bound.
+                    // Law (19) with the strategy's integral action, bounded as a whole to the
+                    // strategy's bound.
+                    if let (
+                        ArmPhase::Local { xi_integral, .. },
+                        ArmLaw::Orientation { lambda_per_s },
+                    ) = (&state.arm_phase, &self.arm_law)
+                    {
+                        let fed = strategy.local_feedback(&arm, *xi_integral, lambda_per_s);
+                        requested_arm = self.arm_law.input(&jac, &fed, self.sigma_threshold).0;
+                    }
                     let u = requested_arm.as_vector();
                     let over = u.amax() / strategy.config().u_max_rad_s;
                     (over > 1.0).then(|| [u.x / over, u.y / over])

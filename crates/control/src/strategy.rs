@@ -24,7 +24,7 @@ use crate::arm::{ArmErrors, ArmGeometry, ArmJacobians, ArmLaw, measure_arm, sing
 use crate::error::ControlError;
 use crate::path::Path;
 use crate::steer::{Plan, Segment, Steering};
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Tunable parameters of the strategy.
@@ -54,6 +54,9 @@ pub struct StrategyConfig {
     /// Integral gain on l_m while following (1/s²; 0: none): a plant's slow bias (slip in the
     /// transmissions, sag under gravity) otherwise holds l_m off by bias/λ.
     pub follow_integral_per_s2: f64,
+    /// Integral gain on ξ_m = (l_m, θ̃_m) of law (19) near the path (1/s²; 0: none), for the
+    /// same reason.
+    pub local_integral_per_s2: f64,
     /// Bound of |u̇1| and |u̇2| of the strategy's commands (rad/s²; ∞: none): steering moves
     /// ramp up and brake under it, and law (19) after them is rate-limited by it.
     pub accel_max_rad_s2: f64,
@@ -74,6 +77,7 @@ impl StrategyConfig {
             follow_lambda_per_s: 5.0,
             follow_replan_l_m: 5e-3,
             follow_integral_per_s2: 0.0,
+            local_integral_per_s2: 0.0,
             accel_max_rad_s2: f64::INFINITY,
         }
     }
@@ -163,6 +167,8 @@ pub enum ArmPhase {
         since_s: f64,
         /// The error at `since_s`, in units of the convergence bounds (see [`local_error`]).
         error: f64,
+        /// ∫ ξ_m dt = (∫ l_m dt, ∫ θ̃_m dt) near the path (m·s, rad·s), for the integral action.
+        xi_integral: [f64; 2],
     },
     /// Following the kernel.
     Follow(FollowState),
@@ -470,6 +476,10 @@ impl Strategy {
                 "arm.strategy.follow_integral_per_s2",
                 config.follow_integral_per_s2,
             ),
+            (
+                "arm.strategy.local_integral_per_s2",
+                config.local_integral_per_s2,
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ControlError::invalid(field, v, "must be finite and >= 0"));
@@ -674,6 +684,42 @@ impl Strategy {
         l_m + self.config.follow_integral_per_s2 / lambda * integral_m_s
     }
 
+    /// ∫ ξ_m dt advanced by one period while law (19) holds the arm near the path (within
+    /// [`LOCAL_FAR_ERROR`] of the bounds), each component clamped so that the integral action
+    /// asks at most 1 cm/s and 0.1 rad/s: it stands for a plant's slow bias, never for a move.
+    fn integrate_xi(&self, integral: [f64; 2], errors: &ArmErrors, error: f64) -> [f64; 2] {
+        let ki = self.config.local_integral_per_s2;
+        if ki <= 0.0 || error > LOCAL_FAR_ERROR {
+            return integral;
+        }
+        let h = self.config.period_s;
+        [
+            (integral[0] + errors.l_m * h).clamp(-0.01 / ki, 0.01 / ki),
+            (integral[1] + errors.theta_err_rad * h).clamp(-0.1 / ki, 0.1 / ki),
+        ]
+    }
+
+    /// ξ_m plus the integral action, in units of ξ_m for law (19) with gain Λ: Λ·this is
+    /// Λ ξ_m + λ_i ∫ξ_m dt.
+    #[must_use]
+    pub fn local_feedback(
+        &self,
+        errors: &ArmErrors,
+        xi_integral: [f64; 2],
+        lambda_per_s: &Matrix2<f64>,
+    ) -> ArmErrors {
+        let ki = self.config.local_integral_per_s2;
+        let mut out = *errors;
+        if ki > 0.0
+            && let Some(inv) = lambda_per_s.try_inverse()
+        {
+            let extra = inv * Vector2::new(xi_integral[0], xi_integral[1]) * ki;
+            out.l_m += extra.x;
+            out.theta_err_rad += extra.y;
+        }
+        out
+    }
+
     /// The command of kernel following.
     #[must_use]
     pub fn follow(&self, f: &FollowState, jac: &ArmJacobians, e: &ArmErrors) -> [f64; 2] {
@@ -704,13 +750,19 @@ impl Strategy {
         match phase {
             ArmPhase::Paper => ArmPhase::Paper,
             ArmPhase::Steer(steer) => self.advance(steer, q, jac, errors, t_s, applied),
-            ArmPhase::Local { since_s, error } => {
+            ArmPhase::Local {
+                since_s,
+                error,
+                xi_integral,
+            } => {
                 let now = local_error(errors);
+                let xi_integral = self.integrate_xi(*xi_integral, errors, now);
                 if now < 1.0 {
                     // Converged: a later push off the path gets a full timeout to come back.
                     return ArmPhase::Local {
                         since_s: t_s,
                         error: 1.0,
+                        xi_integral,
                     };
                 }
                 // A law that holds the arm near the path without quite meeting the bounds (a
@@ -727,9 +779,14 @@ impl Strategy {
                     ArmPhase::Local {
                         since_s: t_s,
                         error: now,
+                        xi_integral,
                     }
                 } else {
-                    phase.clone()
+                    ArmPhase::Local {
+                        since_s: *since_s,
+                        error: *error,
+                        xi_integral,
+                    }
                 }
             }
             ArmPhase::Follow(f) => {
@@ -832,6 +889,7 @@ impl Strategy {
             After::Local => ArmPhase::Local {
                 since_s: t_s,
                 error: local_error(errors),
+                xi_integral: [0.0; 2],
             },
             After::Follow { direction } => {
                 let v2 = self.v2_m_s.unwrap_or(0.0);
@@ -851,5 +909,59 @@ impl Strategy {
                 })
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The integral action of law (19): what it adds to ξ_m, and that it stays a bias (clamped,
+    //! only near the path).
+    use super::*;
+    use crate::path::{Circle, Turn};
+    use nalgebra::Matrix2;
+
+    fn strategy(local_integral_per_s2: f64) -> Strategy {
+        let geometry = ArmGeometry::new(vec![0.65, 0.65, 0.2], vec![1.0, 2.0]).unwrap();
+        let path = Circle::new(Vector2::new(1.0, 0.6), 0.25, Turn::Right, 0.0).unwrap();
+        let law = ArmLaw::orientation(Matrix2::identity()).unwrap();
+        let config = StrategyConfig {
+            local_integral_per_s2,
+            ..StrategyConfig::new(1e-3, 3.0)
+        };
+        Strategy::new(&geometry, &path, &law, config).unwrap()
+    }
+
+    fn errors(l_m: f64, theta_err_rad: f64) -> ArmErrors {
+        let geometry = ArmGeometry::new(vec![0.65, 0.65, 0.2], vec![1.0, 2.0]).unwrap();
+        let path = Circle::new(Vector2::new(1.0, 0.6), 0.25, Turn::Right, 0.0).unwrap();
+        let (mut e, _) = measure_arm(&geometry, &path, &[0.3, 0.6, -1.0], 0.0);
+        e.l_m = l_m;
+        e.theta_err_rad = theta_err_rad;
+        e
+    }
+
+    #[test]
+    fn the_integral_adds_lambda_i_over_lambda_times_the_integral_to_xi() {
+        let s = strategy(2.0);
+        let lambda = Matrix2::new(4.0, 0.0, 0.0, 0.5);
+        let fed = s.local_feedback(&errors(1e-3, 0.01), [1e-3, 2e-2], &lambda);
+        assert!((fed.l_m - (1e-3 + 2.0 / 4.0 * 1e-3)).abs() < 1e-15);
+        assert!((fed.theta_err_rad - (0.01 + 2.0 / 0.5 * 2e-2)).abs() < 1e-15);
+        // Without the gain the law is the paper's.
+        let plain = strategy(0.0).local_feedback(&errors(1e-3, 0.01), [1.0, 1.0], &lambda);
+        assert_eq!((plain.l_m, plain.theta_err_rad), (1e-3, 0.01));
+    }
+
+    #[test]
+    fn the_integral_is_clamped_and_only_runs_near_the_path() {
+        let s = strategy(2.0);
+        let mut i = [0.0; 2];
+        for _ in 0..100_000 {
+            i = s.integrate_xi(i, &errors(5e-3, 0.05), 5.0);
+        }
+        // At most 1 cm/s and 0.1 rad/s of integral action: |λ_i ∫| ≤ (0.01, 0.1).
+        assert!((2.0 * i[0] - 0.01).abs() < 1e-12 && (2.0 * i[1] - 0.1).abs() < 1e-12);
+        let far = s.integrate_xi([0.0; 2], &errors(0.5, 1.0), 100.0);
+        assert_eq!(far, [0.0; 2]);
     }
 }

@@ -488,7 +488,7 @@ impl Arm {
     /// Builds the arm on `placement.base` at the given joint angles.
     ///
     /// # Panics
-    /// Never for a spec that passed [`crate::PhysicalError`] validation (lengths > 0, n ≥ 2).
+    /// Never for a spec that passed the scenario's validation (`dnmm_scenario`: lengths > 0, n ≥ 2).
     #[must_use]
     pub fn build(world: &mut PhysicsWorld, spec: ArmSpec, placement: &ArmPlacement) -> Self {
         let n = spec.link_lengths_m.len();

@@ -289,6 +289,7 @@ impl Scenario {
                 follow_lambda_per_s: st.follow_lambda_per_s,
                 follow_replan_l_m: st.follow_replan_l_m,
                 follow_integral_per_s2: st.follow_integral_per_s2,
+                local_integral_per_s2: st.local_integral_per_s2,
                 accel_max_rad_s2: st.accel_max_rad_s2.unwrap_or(f64::INFINITY),
             };
             let strategy = Strategy::new(controller.arm(), controller.arm_path(), &law, config)

@@ -289,6 +289,8 @@ pub struct ArmStrategy {
     pub follow_replan_l_m: f64,
     /// Integral gain on l_m while following (1/s²; 0: none).
     pub follow_integral_per_s2: f64,
+    /// Integral gain on (l_m, θ̃_m) of law (19) near the path (1/s²; 0: none).
+    pub local_integral_per_s2: f64,
     /// Bound of |u̇1| and |u̇2| while steering (rad/s²); none if omitted.
     pub accel_max_rad_s2: Option<f64>,
 }
@@ -307,6 +309,7 @@ impl Default for ArmStrategy {
             follow_lambda_per_s: c.follow_lambda_per_s,
             follow_replan_l_m: c.follow_replan_l_m,
             follow_integral_per_s2: c.follow_integral_per_s2,
+            local_integral_per_s2: c.local_integral_per_s2,
             accel_max_rad_s2: None,
         }
     }
