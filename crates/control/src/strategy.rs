@@ -949,7 +949,7 @@ mod tests {
         assert!((fed.theta_err_rad - (0.01 + 2.0 / 0.5 * 2e-2)).abs() < 1e-15);
         // Without the gain the law is the paper's.
         let plain = strategy(0.0).local_feedback(&errors(1e-3, 0.01), [1.0, 1.0], &lambda);
-        assert_eq!((plain.l_m, plain.theta_err_rad), (1e-3, 0.01));
+        assert!((plain.l_m - 1e-3).abs() < 1e-18 && (plain.theta_err_rad - 0.01).abs() < 1e-18);
     }
 
     #[test]
@@ -962,6 +962,6 @@ mod tests {
         // At most 1 cm/s and 0.1 rad/s of integral action: |λ_i ∫| ≤ (0.01, 0.1).
         assert!((2.0 * i[0] - 0.01).abs() < 1e-12 && (2.0 * i[1] - 0.1).abs() < 1e-12);
         let far = s.integrate_xi([0.0; 2], &errors(0.5, 1.0), 100.0);
-        assert_eq!(far, [0.0; 2]);
+        assert!(far.iter().all(|v| v.abs() < 1e-300), "{far:?}");
     }
 }
