@@ -700,7 +700,8 @@ impl Strategy {
     }
 
     /// ξ_m plus the integral action, in units of ξ_m for law (19) with gain Λ: Λ·this is
-    /// Λ ξ_m + λ_i ∫ξ_m dt.
+    /// Λ ξ_m + λ_i ∫ξ_m dt near the path, and ξ_m alone farther than [`LOCAL_FAR_ERROR`] (where
+    /// the integral is frozen, not applied: it stands for a bias near the path).
     #[must_use]
     pub fn local_feedback(
         &self,
@@ -711,6 +712,7 @@ impl Strategy {
         let ki = self.config.local_integral_per_s2;
         let mut out = *errors;
         if ki > 0.0
+            && local_error(errors) <= LOCAL_FAR_ERROR
             && let Some(inv) = lambda_per_s.try_inverse()
         {
             let extra = inv * Vector2::new(xi_integral[0], xi_integral[1]) * ki;
@@ -758,10 +760,11 @@ impl Strategy {
                 let now = local_error(errors);
                 let xi_integral = self.integrate_xi(*xi_integral, errors, now);
                 if now < 1.0 {
-                    // Converged: a later push off the path gets a full timeout to come back.
+                    // Converged: a later push off the path gets a full timeout to come back, and
+                    // its first tick off counts as progress (any error is below infinity).
                     return ArmPhase::Local {
                         since_s: t_s,
-                        error: 1.0,
+                        error: f64::INFINITY,
                         xi_integral,
                     };
                 }

@@ -179,7 +179,8 @@ pub struct Arm {
 /// bevel pair pressed axially: a shaft free to slide centimetres can wedge W1 past the sine
 /// wheel until the contact normal is nearly radial, where holding the axial preload takes
 /// kilonewtons (measured: 3.2 kN, then the contact sank 5 mm and the guard stopped the run).
-/// A stop 3 mm out keeps the wedge away and the preload's travel (tenths of a millimetre).
+/// A stop 1 mm out keeps the wedge away and leaves the preload its travel (tenths of a
+/// millimetre).
 const AXIAL_SHAFT_TRAVEL_M: f32 = 0.001;
 
 /// The spin axis of a wheel's cylindrical joint (see `Builder::mounted_wheel`).

@@ -80,8 +80,9 @@ pub struct PhysicalEngine {
 /// from the origin the wheels' slow corrections and the gears' rolling were rounded away
 /// (measured: the platform's l froze at 2.3 cm bit for bit from 42 s on). So the robot lives
 /// near Rapier's origin: whenever the chassis is this far from it, every moving body is
-/// shifted back horizontally (an exact f32 subtraction, no relative pose changes) and the shift
-/// is added to `origin_m` in f64. The ground is a fixed, uniform slab and stays.
+/// shifted back horizontally (an f32 subtraction: exact for the chassis, within half an ulp,
+/// ~60 nm, for the parts around it) and the shift is added to `origin_m` in f64. The ground is
+/// a fixed, uniform slab and stays.
 pub const RECENTER_M: f32 = 0.5;
 
 /// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at the
@@ -332,6 +333,12 @@ impl PhysicalEngine {
             }
         }
         out
+    }
+
+    /// Where Rapier's origin lies in the world (m): world = Rapier + this, horizontally.
+    #[must_use]
+    pub fn origin_m(&self) -> [f64; 2] {
+        self.origin_m
     }
 
     /// Moves Rapier's origin under the chassis when it has gone [`RECENTER_M`] away.

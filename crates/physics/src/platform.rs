@@ -285,7 +285,9 @@ impl Platform {
             .map(|c| contact_reading(world, c, self.ground_collider))
     }
 
-    /// World position of a point of the chassis frame (m).
+    /// Position of a point of the chassis frame in Rapier's frame (m). The physical engine moves
+    /// Rapier's origin with the robot: add [`crate::engine::PhysicalEngine::origin_m`] for the
+    /// world position.
     #[must_use]
     pub fn world_from_chassis(&self, world: &PhysicsWorld, point: Vector3<f64>) -> Vector3<f64> {
         crate::convert::from_rapier(

@@ -291,7 +291,8 @@ pub struct ArmStrategy {
     pub follow_integral_per_s2: f64,
     /// Integral gain on (l_m, θ̃_m) of law (19) near the path (1/s²; 0: none).
     pub local_integral_per_s2: f64,
-    /// Bound of |u̇1| and |u̇2| while steering (rad/s²); none if omitted.
+    /// Bound of |u̇1| and |u̇2| of the strategy's commands (rad/s²; none if omitted): steering
+    /// moves ramp up and brake under it, and law (19) after them is rate-limited by it.
     pub accel_max_rad_s2: Option<f64>,
 }
 
