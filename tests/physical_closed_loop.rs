@@ -116,34 +116,28 @@ fn rms_difference(a: &[f64], b: &[f64]) -> f64 {
 /// last 10 s (not at one instant: an arm that wanders may pass through the target at t = 60 s);
 /// and the RMS difference between the physical and the ideal error curves over the last 30 s.
 fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
-    let worst = |name: &str| {
-        let seconds = if name.ends_with("_m") || name.ends_with("_m_err") {
-            10
-        } else {
-            1
-        };
-        max_abs(&tail(physical, name, seconds))
-    };
+    let platform = |name: &str| max_abs(&tail(physical, name, 1));
+    let arm = |name: &str| max_abs(&tail(physical, name, 10));
     let gap = |name: &str| rms_difference(&tail(ideal, name, 30), &tail(physical, name, 30));
     eprintln!(
         "{scenario}, physical: platform over the last 1 s max |l| = {:.3e} m, |θ̃| = {:.3e} rad; \
          arm over the last 10 s max |l_m| = {:.3e} m, |θ̃_m| = {:.3e} rad; RMS physical − ideal over the last 30 s: l {:.3e} m, l_m {:.3e} m, \
          θ̃_m {:.3e} rad",
-        worst("l"),
-        worst("theta_err"),
-        worst("l_m"),
-        worst("theta_m_err"),
+        platform("l"),
+        platform("theta_err"),
+        arm("l_m"),
+        arm("theta_m_err"),
         gap("l"),
         gap("l_m"),
         gap("theta_m_err"),
     );
-    assert!(worst("l") < 0.01, "{scenario}: platform |l|");
-    assert!(worst("theta_err") < 0.01, "{scenario}: platform |θ̃|");
-    assert!(worst("l_m") < 2e-3, "{scenario}: arm |l_m|");
+    assert!(platform("l") < 0.01, "{scenario}: platform |l|");
+    assert!(platform("theta_err") < 0.01, "{scenario}: platform |θ̃|");
+    assert!(arm("l_m") < 2e-3, "{scenario}: arm |l_m|");
     assert!(gap("l") < 5e-3, "{scenario}: RMS Δl");
     assert!(gap("l_m") < 2e-3, "{scenario}: RMS Δl_m");
     if scenario == "bounded-orientation" {
-        assert!(worst("theta_m_err") < 0.02, "{scenario}: arm |θ̃_m|");
+        assert!(arm("theta_m_err") < 0.02, "{scenario}: arm |θ̃_m|");
         assert!(gap("theta_m_err") < 0.02, "{scenario}: RMS Δθ̃_m");
     } else {
         let s = tail(physical, "s_m", 10);

@@ -125,7 +125,7 @@ fn bench_strategy(c: &mut Criterion) {
         let strategy = ctl.strategy().unwrap();
         c.bench_function(
             &format!("strategy plan/{} targets", strategy.target_count()),
-            |b| b.iter(|| strategy.begin(black_box(&[0.2, 0.6, -1.0]), 0.0, [0.0; 2])),
+            |b| b.iter(|| strategy.begin(black_box(&[0.2, 0.6, -1.0]), 0.0)),
         );
     }
 }

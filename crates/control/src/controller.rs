@@ -196,9 +196,10 @@ impl Controller {
         ControllerState {
             platform_s_m: platform.s_m,
             arm_s_m: arm.s_m,
-            arm_phase: self.strategy.as_ref().map_or(ArmPhase::Paper, |s| {
-                s.begin(&sensors.joints_rad, 0.0, [0.0; 2])
-            }),
+            arm_phase: self
+                .strategy
+                .as_ref()
+                .map_or(ArmPhase::Paper, |s| s.begin(&sensors.joints_rad, 0.0)),
             arm_applied_rad_s: [0.0; 2],
         }
     }
@@ -234,22 +235,26 @@ impl Controller {
         );
         let requested_platform = self.platform_law.command(&platform);
         let (arm, jac) = self.measure(&sensors.joints_rad, state);
-        let (mut requested_arm, sol) = self.arm_law.input(&jac, &arm, self.sigma_threshold);
+        // Law (19) near the path carries the strategy's integral action.
+        let law_errors = match (&self.strategy, &state.arm_phase, &self.arm_law) {
+            (
+                Some(strategy),
+                ArmPhase::Local { xi_integral, .. },
+                ArmLaw::Orientation { lambda_per_s },
+            ) => strategy.local_feedback(&arm, *xi_integral, lambda_per_s),
+            _ => arm,
+        };
+        let (mut requested_arm, sol) = self.arm_law.input(&jac, &law_errors, self.sigma_threshold);
         if let Some(strategy) = &self.strategy {
             let u = match &state.arm_phase {
-                ArmPhase::Steer(steer) => Some(strategy.steer_command(steer, &sensors.joints_rad)),
+                ArmPhase::Steer(steer) => Some(strategy.steer_command(
+                    steer,
+                    &sensors.joints_rad,
+                    state.arm_applied_rad_s,
+                )),
                 ArmPhase::Follow(f) => Some(strategy.follow(f, &jac, &arm)),
                 ArmPhase::Local { .. } | ArmPhase::Paper => {
-                    // Law (19) with the strategy's integral action, bounded as a whole to the
-                    // strategy's bound.
-                    if let (
-                        ArmPhase::Local { xi_integral, .. },
-                        ArmLaw::Orientation { lambda_per_s },
-                    ) = (&state.arm_phase, &self.arm_law)
-                    {
-                        let fed = strategy.local_feedback(&arm, *xi_integral, lambda_per_s);
-                        requested_arm = self.arm_law.input(&jac, &fed, self.sigma_threshold).0;
-                    }
+                    // Law (19), bounded as a whole to the strategy's bound.
                     let u = requested_arm.as_vector();
                     let over = u.amax() / strategy.config().u_max_rad_s;
                     (over > 1.0).then(|| [u.x / over, u.y / over])

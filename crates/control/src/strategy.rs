@@ -136,7 +136,6 @@ enum After {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SteerState {
     plan: Plan,
-    applied: [f64; 2],
     index: usize,
     segment_started_s: f64,
     segment_budget_s: f64,
@@ -609,9 +608,9 @@ impl Strategy {
         }
     }
 
-    /// A new plan from `q` at `t_s` to the best target; `applied` is the arm command in force.
+    /// A new plan from `q` at `t_s` to the best target.
     #[must_use]
-    pub fn begin(&self, q: &[f64], t_s: f64, applied: [f64; 2]) -> ArmPhase {
+    pub fn begin(&self, q: &[f64], t_s: f64) -> ArmPhase {
         let from = [q[0], q[1], q[2]];
         let best_merit = self
             .targets
@@ -644,7 +643,6 @@ impl Strategy {
         let budget = plan.segments.first().map_or(0.0, |s| self.budget_s(s, q));
         ArmPhase::Steer(Box::new(SteerState {
             plan,
-            applied,
             index: 0,
             segment_started_s: t_s,
             segment_budget_s: budget,
@@ -652,14 +650,15 @@ impl Strategy {
         }))
     }
 
-    /// The command of a steering phase at `q`: the first move not yet done.
+    /// The command of a steering phase at `q`, where the last tick applied `applied`: the first
+    /// move not yet done.
     #[must_use]
-    pub fn steer_command(&self, steer: &SteerState, q: &[f64]) -> [f64; 2] {
+    pub fn steer_command(&self, steer: &SteerState, q: &[f64], applied: [f64; 2]) -> [f64; 2] {
         for segment in &steer.plan.segments[steer.index.min(steer.plan.segments.len())..] {
             let (u, done) = self.steering.command(
                 segment,
                 q,
-                steer.applied,
+                applied,
                 self.config.period_s,
                 self.config.steer_gain,
                 self.config.tolerance_rad,
@@ -773,7 +772,7 @@ impl Strategy {
                 let stuck_far =
                     t_s - since_s > self.config.local_timeout_s && now > LOCAL_FAR_ERROR;
                 if sigma_min < self.config.replan_sigma || stuck_far {
-                    return self.begin(q, t_s, applied);
+                    return self.begin(q, t_s);
                 }
                 // A law that keeps closing in is left alone however long it takes (a plant with
                 // small model errors converges more slowly than the model): the timeout counts
@@ -804,7 +803,7 @@ impl Strategy {
                     window = (t_s, errors.s_m);
                 }
                 if pushed_off || stalled {
-                    return self.begin(q, t_s, applied);
+                    return self.begin(q, t_s);
                 }
                 // Integrated once on the path, and clamped: the integral stands for a slow
                 // bias of the plant (transmission slip, sag), never more than the re-entry bound.
@@ -842,13 +841,12 @@ impl Strategy {
         applied: [f64; 2],
     ) -> ArmPhase {
         let mut next = steer.clone();
-        next.applied = applied;
         let n = next.plan.segments.len();
         while next.index < n {
             let (_, done) = self.steering.command(
                 &next.plan.segments[next.index],
                 q,
-                next.applied,
+                applied,
                 self.config.period_s,
                 self.config.steer_gain,
                 self.config.tolerance_rad,
@@ -856,7 +854,7 @@ impl Strategy {
             if !done {
                 if t_s - next.segment_started_s > next.segment_budget_s {
                     // A move that does not finish (a plant that is not the model): start again.
-                    return self.begin(q, t_s, applied);
+                    return self.begin(q, t_s);
                 }
                 return ArmPhase::Steer(Box::new(next));
             }
@@ -886,7 +884,7 @@ impl Strategy {
             }
         }
         if errors.l_m.abs() > self.config.landing_l_m {
-            return self.begin(q, t_s, applied);
+            return self.begin(q, t_s);
         }
         match next.after {
             After::Local => ArmPhase::Local {

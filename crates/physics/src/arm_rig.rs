@@ -22,6 +22,13 @@ pub struct ArmRig {
     ideal_rad: Vec<f64>,
     physical_rad: Vec<f64>,
     dt_s: f64,
+    scratch: Scratch,
+}
+
+/// RK4 stage slopes and the point a stage is evaluated at, kept between steps.
+struct Scratch {
+    k: [Vec<f64>; 4],
+    at: Vec<f64>,
 }
 
 impl ArmRig {
@@ -67,6 +74,10 @@ impl ArmRig {
             ideal_rad: q0_rad.to_vec(),
             physical_rad,
             dt_s: settings.dt_s,
+            scratch: Scratch {
+                k: std::array::from_fn(|_| vec![0.0; q0_rad.len()]),
+                at: vec![0.0; q0_rad.len()],
+            },
         })
     }
 
@@ -77,23 +88,18 @@ impl ArmRig {
         self.arm.step_servos(&mut self.world);
         self.world.step();
         self.physical_rad = self.arm.joint_angles(&self.world, self.base);
-        let n = self.ideal_rad.len();
-        let rates = |q: &[f64]| {
-            let mut d = vec![0.0; n];
-            self.geometry.joint_rates(q, input, &mut d);
-            d
-        };
-        let along = |q: &[f64], d: &[f64], h: f64| -> Vec<f64> {
-            q.iter().zip(d).map(|(q, d)| q + h * d).collect()
-        };
+        // RK4 on scratch buffers: stage k is evaluated at q + c_k·h·k_{k−1}.
         let h = self.dt_s;
-        let q = &self.ideal_rad;
-        let k1 = rates(q);
-        let k2 = rates(&along(q, &k1, 0.5 * h));
-        let k3 = rates(&along(q, &k2, 0.5 * h));
-        let k4 = rates(&along(q, &k3, h));
-        for i in 0..n {
-            self.ideal_rad[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        let Scratch { k, at } = &mut self.scratch;
+        for (stage, c) in [0.0, 0.5, 0.5, 1.0].into_iter().enumerate() {
+            for i in 0..at.len() {
+                let slope = if stage == 0 { 0.0 } else { k[stage - 1][i] };
+                at[i] = self.ideal_rad[i] + c * h * slope;
+            }
+            self.geometry.joint_rates(at, input, &mut k[stage]);
+        }
+        for (i, q) in self.ideal_rad.iter_mut().enumerate() {
+            *q += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
         }
     }
 
