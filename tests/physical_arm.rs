@@ -3,13 +3,16 @@
 //! base, from (0.3, 0.6732, −π/3). Every joint but the first moves only through rolling
 //! contacts, so the joint-angle difference measures how well Rapier realizes the ball gears.
 //!
-//! At the accurate solver setting (dt = 0.5 ms, 16 substeps, 4 PGS iterations; the README's
-//! accuracy-against-cost table) the 1° RMS per joint is met with gravity off (measured
-//! 0.03°, 0.74°, 0.49°), and with gravity on the stated figure is 1.2° (measured 0.13°, 0.83°,
-//! 0.69°: the preload springs and servos hold the arm's weight with little sag). The default
-//! setting (1 ms, 8, 8) is faster and looser (0.04°, 1.37°, 2.59°); it is not judged here.
-//! The bounds bite: with the model's gear ratios 1 % off, both tests fail (checked by hand:
-//! 1.17° and 1.22° on joint 2).
+//! At the accurate solver setting (`SolverSettings::accurate()`: dt = 0.5 ms, 16 substeps, 2 PGS
+//! iterations; the README's accuracy-against-cost table) the 1° RMS per joint is met with
+//! gravity off (measured 0.04°, 0.75°, 0.54°), and with gravity on the stated figure is 1.2°
+//! (measured 0.13°, 0.91°, 0.92°: the preload springs and servos hold the arm's weight with
+//! little sag). The default setting (1 ms, 8, 8) is faster and looser (0.04°, 1.37°, 2.59°);
+//! it is not judged here.
+//! The bounds bite: with the model's gear ratios 1 % high, both tests fail (checked by hand:
+//! 1.16° and 1.30° on joint 2). With them 1 % low both pass, and better (0.45°, 0.27° without
+//! gravity): the physical stages run slow by about that much (creep in the loaded contacts), a
+//! gap this test reports rather than fits away.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -17,20 +20,11 @@ use dnmm_physics::arm::ArmSpec;
 use dnmm_physics::arm_rig::{ArmRig, sine_inputs};
 use dnmm_physics::parts::SolverSettings;
 
-fn accurate() -> SolverSettings {
-    SolverSettings {
-        dt_s: 5e-4,
-        substeps: 16,
-        pgs_iterations: 4,
-        ..SolverSettings::default()
-    }
-}
-
 fn rms_deg(gravity_m_s2: f64) -> Vec<f64> {
     let spec = ArmSpec::for_links(vec![0.65, 0.65, 0.2]);
     let mut rig = ArmRig::new(
         spec,
-        &accurate(),
+        &SolverSettings::accurate(),
         gravity_m_s2,
         &[0.3, 0.6732, -std::f64::consts::FRAC_PI_3],
     )

@@ -1,8 +1,8 @@
 //! The physical engine behind the command line: exactly four actuators read from the scene
 //! (two platform wheels, joint 1, the first gear's input wheel; every other joint passive and
 //! every spring a constant target), bit-identical reruns, the inventory a user can inspect,
-//! the divergence guard keeping what was written, and bad `[physical]` values rejected with
-//! the file, field and value.
+//! the divergence guard keeping what was written, bad `[physical]` values rejected with
+//! the file, field and value, and a warning when gravity is too weak for the wheels to grip.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -109,6 +109,31 @@ fn physical_runs_are_bit_identical_and_write_the_csv_contract() {
     assert!(ideal[21..].iter().all(|c| c.is_empty()));
     let physical = rows.iter().find(|r| r[0] == "physical").unwrap();
     assert!(physical[21..].iter().all(|c| c.parse::<f64>().is_ok()));
+}
+
+#[test]
+fn a_weightless_physical_run_warns_that_the_wheels_cannot_grip() {
+    let run = |g: &str| {
+        let out = dnmm(&[
+            "run",
+            "--engine",
+            "physical",
+            "--headless",
+            "--duration",
+            "0.01",
+            "--quiet",
+            "--set",
+            &format!("physical.gravity_m_s2={g}"),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stderr(&out)
+    };
+    let weightless = run("0");
+    assert!(
+        weightless.contains("warning: physical.gravity_m_s2 = 0"),
+        "{weightless}"
+    );
+    assert!(!run("9.81").contains("warning"));
 }
 
 #[test]

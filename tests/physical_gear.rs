@@ -6,7 +6,8 @@
 //! joint, the wheels on revolute joints and spring-preloaded mounts, and only friction at the
 //! three point contacts couples them. Rolling predicts output speeds −ω_in (r_in/r_out) sin φ and
 //! cos φ. Targets (issue 3): mean error ≤ 0.1 % of the input scale and worst ≤ 0.5 %, unloaded
-//! and with a viscous load of 1e-2 N·m·s on each output. The angle and the speeds are read after
+//! and with a viscous load of 1e-2 N·m·s on each output, at the default and at the accurate
+//! solver setting. The angle and the speeds are read after
 //! the same step (a one-step offset alone would look like 0.1 %). A last case shows that the
 //! solver settings are what makes this hold: Rapier's default soft contacts (30 Hz) and a single
 //! Gauss–Seidel pass let the loaded gear miss by more than 0.3 %.
@@ -25,20 +26,32 @@ fn measure(load_n_m_s: f64, settings: &SolverSettings) -> dnmm_physics::rig::Rat
     ratio_errors(&mut rig, 0.5, 4.0)
 }
 
+/// The default and the accurate setting: both must meet the targets.
+fn settings() -> [(&'static str, SolverSettings); 2] {
+    [
+        ("default", SolverSettings::default()),
+        ("accurate", SolverSettings::accurate()),
+    ]
+}
+
 #[test]
 fn unloaded_gear_follows_rolling_kinematics() {
-    let e = measure(0.0, &SolverSettings::default());
-    println!("unloaded: {e:?}");
-    assert!(e.mean <= 1e-3 && e.worst <= 5e-3, "{e:?}");
-    // The preload is carried by every contact throughout (no lift-off).
-    assert!(e.min_normal_force_n > 4.5, "{e:?}");
+    for (name, settings) in settings() {
+        let e = measure(0.0, &settings);
+        println!("unloaded, {name} setting: {e:?}");
+        assert!(e.mean <= 1e-3 && e.worst <= 5e-3, "{name}: {e:?}");
+        // The preload is carried by every contact throughout (no lift-off).
+        assert!(e.min_normal_force_n > 4.5, "{name}: {e:?}");
+    }
 }
 
 #[test]
 fn loaded_gear_follows_rolling_kinematics() {
-    let e = measure(1e-2, &SolverSettings::default());
-    println!("loaded: {e:?}");
-    assert!(e.mean <= 1e-3 && e.worst <= 5e-3, "{e:?}");
+    for (name, settings) in settings() {
+        let e = measure(1e-2, &settings);
+        println!("loaded, {name} setting: {e:?}");
+        assert!(e.mean <= 1e-3 && e.worst <= 5e-3, "{name}: {e:?}");
+    }
 }
 
 #[test]

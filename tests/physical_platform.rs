@@ -4,7 +4,8 @@
 //! roll on a ground slab under gravity; nothing in the scene says that M cannot move sideways.
 //! With constant wheel rates for (v, ω) the unicycle goes round a circle of radius v/ω. Targets
 //! (issue 3): radius within 1 % (fitted to the path of M after the start-up transient), lateral
-//! slip speed of M below 1 % of v, roll and pitch below 2°.
+//! slip speed of M below 1 % of v, roll and pitch below 2°; at the default and at the accurate
+//! solver setting.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -28,8 +29,16 @@ fn fit_circle(points: &[[f64; 2]]) -> (f64, f64, f64) {
 
 #[test]
 fn constant_wheel_rates_drive_a_circle_of_radius_v_over_omega() {
-    for (v, omega) in [(0.5, 0.5), (1.0, 0.25), (1.0, -1.0)] {
-        let settings = SolverSettings::default();
+    let cases = [(0.5, 0.5), (1.0, 0.25), (1.0, -1.0)];
+    for (name, settings, (v, omega)) in cases
+        .iter()
+        .map(|c| ("default", SolverSettings::default(), *c))
+        .chain(
+            cases
+                .iter()
+                .map(|c| ("accurate", SolverSettings::accurate(), *c)),
+        )
+    {
         let mut world = new_world(&settings, [0.0, 0.0, -9.81]);
         let mut platform = Platform::build(&mut world, PlatformSpec::default(), 0.0, 0.0, 0.3);
         platform.drive(&mut world, v, omega);
@@ -51,17 +60,20 @@ fn constant_wheel_rates_drive_a_circle_of_radius_v_over_omega() {
         let (_, _, radius) = fit_circle(&path);
         let expected = v / omega.abs();
         println!(
-            "v = {v}, ω = {omega}: radius {radius:.5} m (expected {expected}), max lateral {max_lateral:.2e} m/s, max tilt {:.3}°",
+            "{name} setting, v = {v}, ω = {omega}: radius {radius:.5} m (expected {expected}), max lateral {max_lateral:.2e} m/s, max tilt {:.3}°",
             max_tilt.to_degrees()
         );
         assert!(
             (radius - expected).abs() <= 0.01 * expected,
-            "radius {radius} vs {expected}"
+            "{name}: radius {radius} vs {expected}"
         );
-        assert!(max_lateral <= 0.01 * v, "lateral slip {max_lateral} m/s");
+        assert!(
+            max_lateral <= 0.01 * v,
+            "{name}: lateral slip {max_lateral} m/s"
+        );
         assert!(
             max_tilt.to_degrees() < 2.0,
-            "tilt {}°",
+            "{name}: tilt {}°",
             max_tilt.to_degrees()
         );
     }

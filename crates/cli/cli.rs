@@ -303,6 +303,23 @@ impl RunArgs {
     }
 }
 
+/// Below this gravity (m/s²) the physical robot's wheels barely grip.
+const WEIGHTLESS_M_S2: f64 = 1.0;
+
+/// A physical robot drives only through the grip its weight gives its wheels: without gravity
+/// the platform stays put (measured: s = 1.4 m instead of 60 m in 60 s) and the arm's swing
+/// pushes the floating chassis about. Gravity-free arm comparisons belong on a fixed base
+/// (`arm_open_loop`, `tests/physical_arm.rs`).
+fn weightless_warning(gravity_m_s2: f64) -> Option<String> {
+    (gravity_m_s2 < WEIGHTLESS_M_S2).then(|| {
+        format!(
+            "physical.gravity_m_s2 = {gravity_m_s2}: the drive wheels grip the ground only through \
+             the robot's weight, so the physical platform will barely move and the arm's motion \
+             will push the chassis about"
+        )
+    })
+}
+
 /// The engines a run drives, built from one scenario: the physical scene first (its geometry
 /// gives the gear ratios both engines then use), then the controller and the ideal engine.
 pub(crate) struct Prepared {
@@ -323,6 +340,9 @@ impl Prepared {
             EngineChoice::Ideal => None,
             EngineChoice::Physical | EngineChoice::Both => {
                 let engine = physical_engine(name, scenario)?;
+                if let Some(w) = weightless_warning(scenario.physical.gravity_m_s2) {
+                    eprintln!("warning: {w}");
+                }
                 if !quiet {
                     println!(
                         "gear ratios from the physical geometry (used by both engines): {:?}",

@@ -45,12 +45,15 @@ fn robot(solver: SolverSettings) -> PhysicalEngine {
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("robot-step");
     group.sample_size(30);
-    // One iteration advances 1 ms of simulated time (two steps at dt = 0.5 ms), so a cost of
+    // One iteration advances 1 ms of simulated time (several steps when dt < 1 ms), so a cost of
     // 50 µs is 20× real time.
     for (label, dt, substeps, pgs) in [
         ("1ms-of-sim/dt1ms-8sub-8pgs", 1e-3, 8, 8),
         ("1ms-of-sim/dt1ms-16sub-8pgs", 1e-3, 16, 8),
         ("1ms-of-sim/dt0.5ms-16sub-4pgs", 5e-4, 16, 4),
+        ("1ms-of-sim/dt0.5ms-16sub-2pgs", 5e-4, 16, 2),
+        ("1ms-of-sim/dt0.5ms-16sub-1pgs", 5e-4, 16, 1),
+        ("1ms-of-sim/dt0.25ms-8sub-1pgs", 2.5e-4, 8, 1),
         ("1ms-of-sim/dt1ms-8sub-2pgs", 1e-3, 8, 2),
         ("1ms-of-sim/dt1ms-4sub-2pgs", 1e-3, 4, 2),
     ] {

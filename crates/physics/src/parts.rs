@@ -34,6 +34,22 @@ impl Default for SolverSettings {
     }
 }
 
+impl SolverSettings {
+    /// The cheapest setting found that meets every open-loop accuracy target (arm 1° RMS per
+    /// joint without gravity, gear and platform targets): dt = 0.5 ms, 16 substeps, 2 PGS. The
+    /// arm's error follows the substep length (1/32 000 s here) more than the iteration count:
+    /// at 1 ms and 8 substeps joint 3 is 2.6° off even with 8 iterations.
+    #[must_use]
+    pub fn accurate() -> Self {
+        Self {
+            dt_s: 5e-4,
+            substeps: 16,
+            pgs_iterations: 2,
+            ..Self::default()
+        }
+    }
+}
+
 /// A Rapier world configured for rolling contacts.
 pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
