@@ -7,8 +7,8 @@
 //! three point contacts couples them. Rolling predicts output speeds −ω_in (r_in/r_out) sin φ and
 //! cos φ. Targets (issue 3): mean error ≤ 0.1 % of the input scale and worst ≤ 0.5 %, unloaded
 //! and with a viscous load of 1e-2 N·m·s on each output, at the default and at the accurate
-//! solver setting. The angle and the speeds are read after
-//! the same step (a one-step offset alone would look like 0.1 %). A last case shows that the
+//! solver setting. The angle and the speeds are read after the same step (a one-step offset
+//! alone would look like 0.1 %). A last case shows that the
 //! solver settings are what makes this hold: Rapier's default soft contacts (30 Hz) and a single
 //! Gauss–Seidel pass let the loaded gear miss by more than 0.3 %.
 
