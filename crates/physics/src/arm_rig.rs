@@ -4,10 +4,9 @@
 //! integrates (3)–(4) by RK4 with the gear ratios the physical geometry gives.
 
 use crate::arm::{Arm, ArmPlacement, ArmSpec};
-use crate::engine::ASSEMBLY_STEPS;
+use crate::engine::{ASSEMBLY_STEPS, chassis_from_k0};
 use crate::parts::{SolverSettings, new_world};
-use dnmm_control::{ArmGeometry, ArmInput, ControlError};
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use dnmm_control::{ArmGeometry, ArmInput, ArmMount, ControlError};
 use rapier3d::prelude::*;
 
 /// The physical arm and its ideal twin, stepping together.
@@ -45,13 +44,13 @@ impl ArmRig {
         let mut world = new_world(settings, [0.0, 0.0, -gravity_m_s2]);
         let base =
             world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
-        let base_from_k0 = Isometry3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
-                Vector3::x(),
-                Vector3::z(),
-                -Vector3::y(),
-            ])),
+        // K_0 at the base body's origin, oriented as on the chassis.
+        let base_from_k0 = chassis_from_k0(
+            &ArmMount {
+                forward_m: 0.0,
+                height_m: 0.0,
+            },
+            0.0,
         );
         let links = spec.link_lengths_m.clone();
         let mut arm = Arm::build(
