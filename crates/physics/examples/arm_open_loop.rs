@@ -24,61 +24,33 @@ fn main() {
     let num = |i: usize, d: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(d);
     let gravity = num(0, 0.0);
     let defaults = SolverSettings::default();
-    let settings = SolverSettings {
+    let mut settings = SolverSettings {
         substeps: num(1, defaults.substeps as f64) as usize,
         pgs_iterations: num(2, defaults.pgs_iterations as f64) as usize,
         ..defaults
     };
-    let contact_hz = named
-        .iter()
-        .find_map(|a| a.strip_prefix("contact_hz=").and_then(|v| v.parse().ok()));
-    let dt_s = named
-        .iter()
-        .find_map(|a| a.strip_prefix("dt=").and_then(|v| v.parse().ok()));
-    let settings = SolverSettings {
-        contact_hz: contact_hz.unwrap_or(settings.contact_hz),
-        dt_s: dt_s.unwrap_or(settings.dt_s),
-        ..settings
-    };
-    let solver_flag = |k: &str| {
-        named
-            .iter()
-            .find_map(|a| a.strip_prefix(k).and_then(|v| v.parse::<usize>().ok()))
-    };
-    let friction_in_bias = solver_flag("fbias=");
-    let stab = solver_flag("stab=");
-    let named: Vec<String> = named
-        .into_iter()
-        .filter(|a| {
-            !a.starts_with("contact_hz=")
-                && !a.starts_with("dt=")
-                && !a.starts_with("fbias=")
-                && !a.starts_with("stab=")
-        })
-        .collect();
     let constant = args.get(3).is_some_and(|a| a == "constant");
     let only_u1 = args.get(3).is_some_and(|a| a == "u1");
     let hold = args.get(3).is_some_and(|a| a == "hold");
-    let q0: [f64; 3] = named.iter().find_map(|a| a.strip_prefix("q0=")).map_or(
-        [0.3, 0.6732, -1.047_197_551_196_597_6],
-        |v| {
-            let q: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
-            [q[0], q[1], q[2]]
-        },
-    );
-    let named: Vec<String> = named
-        .into_iter()
-        .filter(|a| !a.starts_with("q0="))
-        .collect();
     // `step`: a steering move of θ1 by −0.68 rad from t = 1 s, ramped at 5 rad/s² up to
     // 1.3 rad/s and down, then hold.
     let step = args.get(3).is_some_and(|a| a == "step");
-    let links = vec![0.65, 0.65, 0.2];
-    let mut spec = ArmSpec::for_links(links.clone());
+    let mut spec = ArmSpec::for_links(vec![0.65, 0.65, 0.2]);
+    let mut q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
+    let (mut friction_in_bias, mut stab) = (None, None);
     for a in &named {
         let (k, v) = a.split_once('=').unwrap();
+        if k == "q0" {
+            let q: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
+            q0 = [q[0], q[1], q[2]];
+            continue;
+        }
         let v: f64 = v.parse().unwrap();
         match k {
+            "contact_hz" => settings.contact_hz = v,
+            "dt" => settings.dt_s = v,
+            "fbias" => friction_in_bias = Some(v as usize),
+            "stab" => stab = Some(v as usize),
             "link_kg" => spec.link_kg = v,
             "part_kg" => spec.part_kg = v,
             "mount_kg" => spec.mount_kg = v,
