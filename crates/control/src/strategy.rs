@@ -777,18 +777,15 @@ impl Strategy {
                 // A law that keeps closing in is left alone however long it takes (a plant with
                 // small model errors converges more slowly than the model): the timeout counts
                 // from the last halving of the error.
-                if now < 0.5 * error {
-                    ArmPhase::Local {
-                        since_s: t_s,
-                        error: now,
-                        xi_integral,
-                    }
+                let (since_s, error) = if now < 0.5 * error {
+                    (t_s, now)
                 } else {
-                    ArmPhase::Local {
-                        since_s: *since_s,
-                        error: *error,
-                        xi_integral,
-                    }
+                    (*since_s, *error)
+                };
+                ArmPhase::Local {
+                    since_s,
+                    error,
+                    xi_integral,
                 }
             }
             ArmPhase::Follow(f) => {
