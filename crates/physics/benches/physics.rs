@@ -47,24 +47,30 @@ fn bench(c: &mut Criterion) {
     group.sample_size(30);
     // One iteration advances 1 ms of simulated time (several steps when dt < 1 ms), so a cost of
     // 50 µs is 20× real time.
-    for (label, dt, substeps, pgs) in [
-        ("1ms-of-sim/dt1ms-8sub-8pgs", 1e-3, 8, 8),
-        ("1ms-of-sim/dt1ms-16sub-8pgs", 1e-3, 16, 8),
-        ("1ms-of-sim/dt0.5ms-16sub-4pgs", 5e-4, 16, 4),
-        ("1ms-of-sim/dt0.5ms-16sub-2pgs", 5e-4, 16, 2),
-        ("1ms-of-sim/dt0.5ms-16sub-1pgs", 5e-4, 16, 1),
-        ("1ms-of-sim/dt0.25ms-8sub-1pgs", 2.5e-4, 8, 1),
-        ("1ms-of-sim/dt1ms-8sub-2pgs", 1e-3, 8, 2),
-        ("1ms-of-sim/dt1ms-4sub-2pgs", 1e-3, 4, 2),
+    let setting = |dt_s, substeps, pgs_iterations| SolverSettings {
+        dt_s,
+        substeps,
+        pgs_iterations,
+        ..SolverSettings::default()
+    };
+    for settings in [
+        SolverSettings::default(),
+        setting(1e-3, 16, 8),
+        setting(5e-4, 16, 4),
+        SolverSettings::accurate(),
+        setting(5e-4, 16, 1),
+        setting(2.5e-4, 8, 1),
+        setting(1e-3, 8, 2),
+        setting(1e-3, 4, 2),
     ] {
-        let settings = SolverSettings {
-            dt_s: dt,
-            substeps,
-            pgs_iterations: pgs,
-            ..SolverSettings::default()
-        };
+        let label = format!(
+            "1ms-of-sim/dt{}ms-{}sub-{}pgs",
+            settings.dt_s * 1e3,
+            settings.substeps,
+            settings.pgs_iterations
+        );
         let mut engine = robot(settings);
-        group.bench_function(label, |b| b.iter(|| engine.step(1e-3)));
+        group.bench_function(&label, |b| b.iter(|| engine.step(1e-3)));
     }
     group.finish();
 }
