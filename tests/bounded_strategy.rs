@@ -14,8 +14,11 @@ use dnmm_engine::{Criteria, RunOptions, Summary, SummarySink, TickSink};
 use dnmm_ideal::{IdealEngine, IdealMode};
 use std::f64::consts::PI;
 
-/// The gear ratios of the physical robot's default geometry (`dnmm inspect`).
-const PHYSICAL_RATIOS: &str = "arm.gear_ratios=[0.292749568270817, 0.5854991365416335]";
+/// The gear ratios of the physical robot's default geometry, the built-in bounded scenarios'
+/// own choice.
+const PHYSICAL_RATIOS: &str = "arm.gear_ratios=\"geometry\"";
+/// The paper scenario's ratios, a case the strategy must handle as well.
+const PAPER_RATIOS: &str = "arm.gear_ratios=[1.0, 2.0]";
 
 /// Seeded uniform draws in [−π, π) (SplitMix64).
 fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {
@@ -45,7 +48,7 @@ fn judge(scenario: &str, overrides: &[String], q0: [f64; 3], continuous: bool) -
         all.push("ideal.atol=1e-10".into());
     }
     let s = dnmm_scenario::load_str(&name, text, &all).unwrap();
-    let built = s.build(&name).unwrap();
+    let built = s.build(&name, dnmm_scenario::Engines::Ideal).unwrap();
     let with_orientation = matches!(
         built.controller.arm_law(),
         dnmm_control::ArmLaw::Orientation { .. }
@@ -122,9 +125,8 @@ fn the_strategy_converges_from_the_paper_start_and_from_random_starts() {
     let paper_start = [0.0, 0.6732, -PI / 3.0];
     let random = starts(200, 20_261_213);
     for scenario in ["bounded-orientation", "bounded-no-orientation"] {
-        for ratios in [None, Some(PHYSICAL_RATIOS)] {
-            let mut overrides = vec![durations(scenario)];
-            overrides.extend(ratios.map(str::to_owned));
+        for ratios in [PAPER_RATIOS, PHYSICAL_RATIOS] {
+            let overrides = vec![durations(scenario), ratios.to_owned()];
             let (ok, s) = judge(scenario, &overrides, paper_start, false);
             assert!(ok, "{scenario} {ratios:?}, paper start: {s:?}");
             let (share, failures) = acceptance(scenario, &overrides, &random, false);
@@ -144,7 +146,7 @@ fn the_strategy_converges_from_the_paper_start_and_from_random_starts() {
 fn continuous_mode_converges_too() {
     let random = starts(20, 7);
     for scenario in ["bounded-orientation", "bounded-no-orientation"] {
-        let overrides = vec![durations(scenario)];
+        let overrides = vec![durations(scenario), PAPER_RATIOS.to_owned()];
         let (share, failures) = acceptance(scenario, &overrides, &random, true);
         assert!(share >= 0.95, "{scenario}: {share}: {failures:#?}");
     }
@@ -154,7 +156,11 @@ fn continuous_mode_converges_too() {
 fn the_paper_laws_alone_fail_often_under_the_same_bound() {
     let random = starts(100, 20_261_213);
     for scenario in ["bounded-orientation", "bounded-no-orientation"] {
-        let overrides = vec![durations(scenario), "arm.strategy.kind=\"paper\"".into()];
+        let overrides = vec![
+            durations(scenario),
+            PAPER_RATIOS.to_owned(),
+            "arm.strategy.kind=\"paper\"".into(),
+        ];
         let (share, _) = acceptance(scenario, &overrides, &random, false);
         eprintln!(
             "{scenario}, paper law alone: {:.0} % converge",

@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use dnmm_engine::{CsvSink, Engine, FanOut, NullSink, RunOptions, TickSink};
 use dnmm_ideal::{IdealEngine, IdealMode};
 use dnmm_physics::engine::PhysicalEngine;
-use dnmm_scenario::{Built, IdealModeKind, Scenario, ScenarioError};
+use dnmm_scenario::{Built, Engines, IdealModeKind, Scenario, ScenarioError};
 use std::io::BufWriter;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -156,8 +156,11 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
         Some(Command::Sweep(args)) => crate::sweep::sweep(&args),
         Some(Command::Report(args)) => crate::figures::report(&args),
         Some(Command::Inspect { scenario, json }) => {
-            let (name, mut s) = load_scenario(&scenario)?;
-            let engine = physical_engine(&name, &mut s)?;
+            let (name, s) = load_scenario(&scenario)?;
+            let built = s
+                .build(&name, Engines::Physical)
+                .map_err(|e| input(blame_override(e, &scenario)))?;
+            let engine = physical_engine(&built)?;
             print!("{}", crate::report::inventory(&engine, json));
             Ok(ExitCode::SUCCESS)
         }
@@ -197,7 +200,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode, Failure> {
 fn load(args: &ScenarioArgs) -> Result<(String, Scenario, Built), Failure> {
     let (name, scenario) = load_scenario(args)?;
     let built = scenario
-        .build(&name)
+        .build(&name, Engines::Both)
         .map_err(|e| input(blame_override(e, args)))?;
     Ok((name, scenario, built))
 }
@@ -240,21 +243,14 @@ pub(crate) fn load_scenario(args: &ScenarioArgs) -> Result<(String, Scenario), F
     Ok((name, scenario))
 }
 
-/// Builds the physical scene and makes the scenario's gear ratios the ones its geometry gives
-/// (both engines then use them: the ratios are never fitted to the simulation).
-fn physical_engine(name: &str, scenario: &mut Scenario) -> Result<PhysicalEngine, Failure> {
-    // Domain checks of the whole file first, so a bad field is named before anything is built.
-    scenario.build(name).map_err(input)?;
-    let spec = scenario.physical_spec(name).map_err(input)?;
-    let i = &scenario.platform.initial;
-    let pose = dnmm_control::PlatformPose {
-        x_m: i.x_m,
-        y_m: i.y_m,
-        theta_rad: i.theta_rad,
-    };
-    let engine = PhysicalEngine::new(spec, pose, &scenario.arm.initial_joints_rad);
-    scenario.arm.gear_ratios = engine.gear_ratios().to_vec();
-    Ok(engine)
+/// Builds the physical scene of a scenario built for a physical engine.
+fn physical_engine(built: &Built) -> Result<PhysicalEngine, Failure> {
+    let robot = built.robot.clone().ok_or_else(|| {
+        input(anyhow::anyhow!(
+            "the scenario was built without its physical robot"
+        ))
+    })?;
+    PhysicalEngine::new(robot, built.initial_pose, &built.initial_joints_rad).map_err(input)
 }
 
 /// Names the flag when a domain error is about a field the command line set.
@@ -293,6 +289,17 @@ fn ideal_mode(s: &Scenario) -> IdealMode {
     }
 }
 
+impl EngineChoice {
+    /// The engines this choice runs.
+    pub(crate) fn engines(self) -> Engines {
+        match self {
+            Self::Ideal => Engines::Ideal,
+            Self::Physical => Engines::Physical,
+            Self::Both => Engines::Both,
+        }
+    }
+}
+
 impl RunArgs {
     /// The engine the viewer's camera follows: the physical robot when it runs.
     pub(crate) fn followed_engine(&self) -> &'static str {
@@ -303,25 +310,9 @@ impl RunArgs {
     }
 }
 
-/// Below this gravity (m/s²) the physical robot's wheels barely grip.
-const WEIGHTLESS_M_S2: f64 = 1.0;
-
-/// A physical robot drives only through the grip its weight gives its wheels: without gravity
-/// the platform stays put (measured: s = 1.4 m instead of 60 m in 60 s) and the arm's swing
-/// pushes the floating chassis about. Gravity-free arm comparisons belong on a fixed base
-/// (`arm_open_loop`, `tests/physical_arm.rs`).
-fn weightless_warning(gravity_m_s2: f64) -> Option<String> {
-    (gravity_m_s2 < WEIGHTLESS_M_S2).then(|| {
-        format!(
-            "physical.gravity_m_s2 = {gravity_m_s2}: the drive wheels grip the ground only through \
-             the robot's weight, so the physical platform will barely move and the arm's motion \
-             will push the chassis about"
-        )
-    })
-}
-
-/// The engines a run drives, built from one scenario: the physical scene first (its geometry
-/// gives the gear ratios both engines then use), then the controller and the ideal engine.
+/// The engines a run drives, built from one scenario: the controller (with the gear ratios
+/// the scenario chose, the geometry's for a physical run), the ideal engine and the physical
+/// scene.
 pub(crate) struct Prepared {
     pub built: Built,
     pub ideal: IdealEngine,
@@ -331,30 +322,26 @@ pub(crate) struct Prepared {
 impl Prepared {
     pub(crate) fn new(
         name: &str,
-        scenario: &mut Scenario,
+        scenario: &Scenario,
         choice: EngineChoice,
         args: &ScenarioArgs,
         quiet: bool,
     ) -> Result<Self, Failure> {
-        let physical = match choice {
-            EngineChoice::Ideal => None,
-            EngineChoice::Physical | EngineChoice::Both => {
-                let engine = physical_engine(name, scenario)?;
-                if let Some(w) = weightless_warning(scenario.physical.gravity_m_s2) {
-                    eprintln!("warning: {w}");
-                }
-                if !quiet {
-                    println!(
-                        "gear ratios from the physical geometry (used by both engines): {:?}",
-                        engine.gear_ratios()
-                    );
-                }
-                Some(engine)
-            }
-        };
         let built = scenario
-            .build(name)
+            .build(name, choice.engines())
             .map_err(|e| input(blame_override(e, args)))?;
+        let physical = if choice.engines().physical() {
+            let engine = physical_engine(&built)?;
+            if !quiet {
+                println!(
+                    "gear ratios from the physical geometry (used by both engines): {:?}",
+                    engine.gear_ratios()
+                );
+            }
+            Some(engine)
+        } else {
+            None
+        };
         let ideal = IdealEngine::new(
             built.controller.arm().clone(),
             built.initial_pose,
@@ -383,14 +370,8 @@ impl Prepared {
 }
 
 fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
-    let (name, mut scenario) = load_scenario(&args.scenario)?;
-    let mut prepared = Prepared::new(
-        &name,
-        &mut scenario,
-        args.engine,
-        &args.scenario,
-        args.quiet,
-    )?;
+    let (name, scenario) = load_scenario(&args.scenario)?;
+    let mut prepared = Prepared::new(&name, &scenario, args.engine, &args.scenario, args.quiet)?;
     for w in &prepared.built.warnings {
         eprintln!("warning: {w}");
     }

@@ -185,14 +185,9 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             overrides: args.overrides.clone(),
             duration: args.duration,
         };
-        let (name, mut scenario) = load_scenario(&scenario_args)?;
-        let mut prepared = Prepared::new(
-            &name,
-            &mut scenario,
-            EngineChoice::Both,
-            &scenario_args,
-            true,
-        )?;
+        let (name, scenario) = load_scenario(&scenario_args)?;
+        let mut prepared =
+            Prepared::new(&name, &scenario, EngineChoice::Both, &scenario_args, true)?;
         let with_orientation = matches!(
             prepared.built.controller.arm_law(),
             dnmm_control::ArmLaw::Orientation { .. }

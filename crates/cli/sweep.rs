@@ -195,8 +195,8 @@ struct Outcome {
 
 fn simulate(base: &ScenarioArgs, choice: EngineChoice) -> Result<Vec<Outcome>, String> {
     let failure = |f: Failure| format!("{:#}", f.error);
-    let (name, mut scenario) = load_scenario(base).map_err(failure)?;
-    let mut prepared = Prepared::new(&name, &mut scenario, choice, base, true).map_err(failure)?;
+    let (name, scenario) = load_scenario(base).map_err(failure)?;
+    let mut prepared = Prepared::new(&name, &scenario, choice, base, true).map_err(failure)?;
     let (with_orientation, v2_m_s) = match prepared.built.controller.arm_law() {
         dnmm_control::ArmLaw::Orientation { .. } => (true, 0.0),
         dnmm_control::ArmLaw::NoOrientation { v2_m_s, .. } => (false, *v2_m_s),

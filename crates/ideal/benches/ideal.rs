@@ -10,7 +10,9 @@ use dnmm_ideal::{IdealEngine, IdealMode};
 fn bench(c: &mut Criterion) {
     let (name, text) = dnmm_scenario::builtin("paper-orientation").unwrap();
     let scenario = dnmm_scenario::load_str(&name, text, &[]).unwrap();
-    let built = scenario.build(&name).unwrap();
+    let built = scenario
+        .build(&name, dnmm_scenario::Engines::Ideal)
+        .unwrap();
     let options = RunOptions {
         duration_s: 60.0,
         control_period_s: 1e-3,

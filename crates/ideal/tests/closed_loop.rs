@@ -46,7 +46,7 @@ fn scenario(name: &str, overrides: &[&str]) -> Scenario {
 }
 
 fn run(s: &Scenario) -> (Vec<(f64, ControlOutput)>, EngineReport) {
-    let built = s.build("test").unwrap();
+    let built = s.build("test", dnmm_scenario::Engines::Ideal).unwrap();
     let mode = match s.ideal.mode {
         IdealModeKind::Sampled => IdealMode::Sampled {
             substeps: s.ideal.substeps,

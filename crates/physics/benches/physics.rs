@@ -5,30 +5,28 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dnmm_control::{ArmInput, ArmMount, Command, PlatformPose, PlatformVelocity};
+use dnmm_control::{ArmInput, Command, PlatformPose, PlatformVelocity};
 use dnmm_engine::Engine;
-use dnmm_physics::arm::ArmSpec;
-use dnmm_physics::engine::{Guard, PhysicalEngine, PhysicalSpec};
-use dnmm_physics::parts::SolverSettings;
-use dnmm_physics::platform::PlatformSpec;
+use dnmm_mechanism::{Guard, Mount, PhysicalSpec, Robot, SolverSettings};
+use dnmm_physics::engine::PhysicalEngine;
 
 fn robot(solver: SolverSettings) -> PhysicalEngine {
     let spec = PhysicalSpec {
-        gravity_m_s2: 9.81,
         solver,
-        platform: PlatformSpec::default(),
-        arm: ArmSpec::for_links(vec![0.65, 0.65, 0.2]),
-        mount: ArmMount {
-            forward_m: 0.0,
-            height_m: 0.3,
-        },
         guard: Guard {
-            max_speed_m_s: 1e6,
-            max_spin_rad_s: 1e9,
+            max_speed_m_s: 1e4,
+            max_spin_rad_s: 1e6,
             max_penetration_m: 1.0,
         },
+        ..PhysicalSpec::default()
     };
-    let mut engine = PhysicalEngine::new(spec, PlatformPose::default(), &[0.3, 0.6732, -1.047]);
+    let mount = Mount {
+        forward_m: 0.0,
+        height_m: 0.3,
+    };
+    let robot = Robot::new(spec, vec![0.65, 0.65, 0.2], mount).unwrap();
+    let mut engine =
+        PhysicalEngine::new(robot, PlatformPose::default(), &[0.3, 0.6732, -1.047]).unwrap();
     engine.actuate(&Command {
         platform: PlatformVelocity {
             v_m_s: 1.0,

@@ -13,9 +13,9 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
 use dnmm_control::ArmInput;
-use dnmm_physics::arm::ArmSpec;
+use dnmm_mechanism::ArmSpec;
+use dnmm_mechanism::SolverSettings;
 use dnmm_physics::arm_rig::{ArmRig, sine_inputs};
-use dnmm_physics::parts::SolverSettings;
 use rapier3d::prelude::*;
 
 fn main() {
@@ -35,7 +35,7 @@ fn main() {
     // `step`: a steering move of θ1 by −0.68 rad from t = 1 s, ramped at 5 rad/s² up to
     // 1.3 rad/s and down, then hold.
     let step = args.get(3).is_some_and(|a| a == "step");
-    let mut spec = ArmSpec::for_links(vec![0.65, 0.65, 0.2]);
+    let mut spec = ArmSpec::default();
     let mut q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
     let (mut friction_in_bias, mut stab) = (None, None);
     for a in &named {
@@ -51,9 +51,9 @@ fn main() {
             "dt" => settings.dt_s = v,
             "fbias" => friction_in_bias = Some(v as usize),
             "stab" => stab = Some(v as usize),
-            "link_kg" => spec.link_kg = v,
-            "part_kg" => spec.part_kg = v,
-            "mount_kg" => spec.mount_kg = v,
+            "link_kg" => spec.link_mass_kg = v,
+            "part_kg" => spec.part_mass_kg = v,
+            "mount_kg" => spec.mount_mass_kg = v,
             "joint_sphere" => spec.joint_sphere_radius_m = v,
             "gear_preload" => spec.gear_preload_n = v,
             "drive_preload" => spec.drive_preload_n = v,
@@ -67,7 +67,7 @@ fn main() {
             _ => panic!("unknown parameter {k}"),
         }
     }
-    let mut rig = ArmRig::new(spec, &settings, gravity, &q0).unwrap();
+    let mut rig = ArmRig::new(spec, vec![0.65, 0.65, 0.2], &settings, gravity, &q0).unwrap();
     // Solver switches for experiments; the assembly ran with the defaults.
     if let Some(f) = friction_in_bias {
         rig.world.integration_parameters.friction_in_bias_pass = f == 1;

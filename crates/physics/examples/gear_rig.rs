@@ -2,7 +2,7 @@
 //! `cargo run --release -p dnmm-physics --example gear_rig -- [dt_s] [substeps] [load_N_m_s] [pgs]`.
 #![allow(missing_docs)]
 
-use dnmm_physics::parts::SolverSettings;
+use dnmm_mechanism::SolverSettings;
 use dnmm_physics::rig::{GearRig, GearRigSpec, ratio_errors};
 
 fn main() {

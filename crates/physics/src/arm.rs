@@ -31,94 +31,11 @@
 //!
 //! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
 
-use crate::convert::{from_rapier, to_rapier};
+use crate::convert::{from_rapier_pose, to_rapier};
 use crate::parts::{ContactReading, Servo, contact_reading};
+use dnmm_mechanism::{ArmSpec, Robot};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
-
-/// Dimensions, masses and preloads of the arm's mechanism.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ArmSpec {
-    /// Link lengths l_1..l_n (m), joint to joint.
-    pub link_lengths_m: Vec<f64>,
-    /// Link masses (kg), spread along each link.
-    pub link_kg: f64,
-    /// Ball radius r_b (m).
-    pub ball_radius_m: f64,
-    /// Input wheel radii r_IW of gears 1..n−1 (m).
-    pub input_radii_m: Vec<f64>,
-    /// Sine wheel radius (m).
-    pub sine_radius_m: f64,
-    /// Cosine wheel radius of the first geared link (m); the others follow from the common δ.
-    pub cosine_radius_m: f64,
-    /// Radius of the shaft wheel W1 that the sine wheel drives (m).
-    pub shaft_near_radius_m: f64,
-    /// Radius of the shaft wheel W2 that drives the next joint (m).
-    pub shaft_far_radius_m: f64,
-    /// Radius of the sphere D on the next link's joint axis (m).
-    pub joint_sphere_radius_m: f64,
-    /// Preload of the gear contacts (N).
-    pub gear_preload_n: f64,
-    /// Preload of the shaft drives (N).
-    pub drive_preload_n: f64,
-    /// Stiffness of the preload springs (N/m).
-    pub spring_n_m: f64,
-    /// Friction coefficient of the transmission contacts.
-    pub friction: f64,
-    /// Mass of the balls, wheels and shafts (kg each).
-    pub part_kg: f64,
-    /// Mass of each spring mount (kg).
-    pub mount_kg: f64,
-    /// Velocity gain of the two arm motors (N·m per rad/s).
-    pub motor_gain_n_m_s: f64,
-    /// Torque limit of the two arm motors (N·m).
-    pub motor_max_torque_n_m: f64,
-    /// Integral gain of the two arm servos' PI velocity loops (N·m per rad of lag behind the
-    /// integrated command); 0 makes them plain velocity motors. See [`Servo`].
-    pub motor_integral_n_m_rad: f64,
-}
-
-impl ArmSpec {
-    /// The default mechanism for the given link lengths.
-    #[must_use]
-    pub fn for_links(link_lengths_m: Vec<f64>) -> Self {
-        let gears = link_lengths_m.len().saturating_sub(1);
-        let mut input_radii_m = vec![0.02; gears];
-        if let Some(first) = input_radii_m.first_mut() {
-            *first = 0.01;
-        }
-        Self {
-            link_lengths_m,
-            // A 0.65 m aluminium tube. Lighter links than the 0.2–0.8 kg parts they carry
-            // condition the solver badly (measured at 0.3 kg: joint 3 5.1° RMS open loop, gravity
-            // off; at 0.6 kg 2.6°); at 1 kg stopping a joint-1 move makes joint 2 slip 0.3 rad.
-            link_kg: 0.6,
-            ball_radius_m: 0.02,
-            input_radii_m,
-            sine_radius_m: 0.01,
-            cosine_radius_m: 0.01,
-            shaft_near_radius_m: 0.02,
-            // W2 meets the joint sphere D near D's pole, so the joint's torque reaches this
-            // contact through a lever of only ~2 cm; a wider W2 moves the contact out from the
-            // bevel apex and raises its torque capacity in proportion (measured: with 0.01 m,
-            // stopping a 0.68 rad move of joint 1 under gravity let joint 2 slip 0.15 rad).
-            shaft_far_radius_m: 0.03,
-            joint_sphere_radius_m: 0.1,
-            gear_preload_n: 300.0,
-            drive_preload_n: 300.0,
-            spring_n_m: 2_000.0,
-            friction: 2.0,
-            part_kg: 0.2,
-            mount_kg: 0.5,
-            // Stiff enough for an 8 kg arm reaching 1.4 m: at 1000 N·m/rad and 50 N·m·s/rad
-            // the arm swung on joint 1's servo at about 2.5 Hz after every move (measured:
-            // ±0.02 rad, ±5 cm at the end effector), which the passive joints picked up.
-            motor_gain_n_m_s: 200.0,
-            motor_max_torque_n_m: 150.0,
-            motor_integral_n_m_rad: 10_000.0,
-        }
-    }
-}
 
 /// A rolling contact the mechanism relies on.
 #[derive(Clone, Debug)]
@@ -218,21 +135,6 @@ fn shaft_mass(kg: f64, length_m: f64, radius_m: f64, axis: Vector3<f64>) -> Mass
 fn part_mass(kg: f64, radius_m: f64) -> MassProperties {
     let i = (0.4 * kg * radius_m * radius_m) as f32;
     MassProperties::new(Vector::ZERO, kg as f32, Vector::new(i, i, i))
-}
-
-/// ω_B/ω_A for a rolling point contact at C between a body turning about axis `a` through
-/// `pa` and one turning about `b` through `pb` (both rates relative to one frame).
-#[must_use]
-pub fn rolling_ratio(
-    a: Vector3<f64>,
-    pa: Vector3<f64>,
-    b: Vector3<f64>,
-    pb: Vector3<f64>,
-    c: Vector3<f64>,
-) -> f64 {
-    let va = a.cross(&(c - pa));
-    let vb = b.cross(&(c - pb));
-    va.dot(&vb) / vb.norm_squared()
 }
 
 struct Builder<'w> {
@@ -348,7 +250,7 @@ impl Builder<'_> {
         let mount = self.body(
             format!("{name} mount"),
             &pose,
-            part_mass(self.spec.mount_kg, 0.03),
+            part_mass(self.spec.mount_mass_kg, 0.03),
         );
         let basis = UnitQuaternion::rotation_between(&Vector3::x(), &dir_link.normalize())
             .unwrap_or_else(|| {
@@ -486,41 +388,26 @@ pub struct ArmPlacement {
 }
 
 impl Arm {
-    /// Builds the arm on `placement.base` at the given joint angles.
-    ///
-    /// # Panics
-    /// Never for a spec that passed the scenario's validation (`dnmm_scenario`: lengths > 0, n ≥ 2).
+    /// Builds the arm of `robot` on `placement.base` at `placement.joints_rad` (one angle per
+    /// link, checked by the caller), from the robot's layout.
     #[must_use]
-    pub fn build(world: &mut PhysicsWorld, spec: ArmSpec, placement: &ArmPlacement) -> Self {
-        let n = spec.link_lengths_m.len();
+    pub fn build(world: &mut PhysicsWorld, robot: &Robot, placement: &ArmPlacement) -> Self {
+        let spec = robot.spec().arm.clone();
+        let links_m = robot.link_lengths_m();
+        let layout = robot.layout();
+        let n = links_m.len();
         let rb = spec.ball_radius_m;
-        // One δ for every geared link, set by the first (sin δ = (r_b + r_OWc)/l_1).
-        let delta = ((rb + spec.cosine_radius_m) / spec.link_lengths_m[0]).asin();
-        let world_from_base = {
-            let p = world.bodies[placement.base].position();
-            let t = from_rapier(p.translation);
-            let q = p.rotation;
-            Isometry3::from_parts(
-                Translation3::from(t),
-                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                    f64::from(q.w),
-                    f64::from(q.x),
-                    f64::from(q.y),
-                    f64::from(q.z),
-                )),
-            )
-        };
+        let world_from_base = from_rapier_pose(world.bodies[placement.base].position());
         // K_0 has x forward, y up, z = n̂ = −Y of the base (right).
         let world_from_k0 = world_from_base * placement.base_from_k0;
-        let es = Vector3::new(delta.cos(), -delta.sin(), 0.0); // e_s in any K_i
-        let ec = Vector3::new(delta.sin(), delta.cos(), 0.0); // n̂ × e_s
+        let (es, ec) = (layout.e_s, layout.e_c);
         let nz = Vector3::z();
         // World poses of the kinematic frames K_1..K_n.
         let mut k_frames = Vec::with_capacity(n);
         let mut frame = world_from_k0;
         for (i, th) in placement.joints_rad.iter().enumerate() {
             if i > 0 {
-                frame *= Translation3::new(spec.link_lengths_m[i - 1], 0.0, 0.0);
+                frame *= Translation3::new(links_m[i - 1], 0.0, 0.0);
             }
             frame *= rot_about_z(*th);
             k_frames.push(frame);
@@ -536,8 +423,8 @@ impl Arm {
         let mut links = Vec::with_capacity(n);
         let mut joints = Vec::with_capacity(n);
         for i in 0..n {
-            let l = spec.link_lengths_m[i];
-            let m = spec.link_kg as f32;
+            let l = links_m[i];
+            let m = spec.link_mass_kg as f32;
             let ixx = (m * (l * l) as f32 / 12.0).max(1e-4);
             let mass = MassProperties::new(
                 Vector::new(0.5 * l as f32, 0.0, 0.0),
@@ -548,10 +435,7 @@ impl Arm {
             let (parent, anchor1) = if i == 0 {
                 (placement.base, placement.base_from_k0.translation.vector)
             } else {
-                (
-                    links[i - 1],
-                    Vector3::new(spec.link_lengths_m[i - 1], 0.0, 0.0),
-                )
+                (links[i - 1], Vector3::new(links_m[i - 1], 0.0, 0.0))
             };
             // The joint axis n̂ seen from the parent: for the base, K_0's z in base coordinates.
             let axis1 = if i == 0 {
@@ -582,17 +466,13 @@ impl Arm {
         }
         // Gears.
         let mut balls = Vec::new();
-        let mut gear_ratios = Vec::new();
-        let mut stage_ratios = Vec::new();
-        let mut lateral = 0.0_f64; // ball centre along n̂ in K frames
-        let mut input_chain = 1.0_f64; // Π (r_IW/r_OWc) of the cos shafts so far
         let mut first_input: Option<(RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle)> = None;
-        let mut upstream_input: Option<(ColliderHandle, f64)> = None; // IW_{i} collider on the previous cos shaft
-        let (fg, fd) = (spec.gear_preload_n, spec.drive_preload_n);
-        for g in 0..n - 1 {
+        let mut upstream_input: Option<ColliderHandle> = None; // IW_{i} collider on the previous cos shaft
+        let fg = spec.gear_preload_n;
+        for (g, gl) in layout.gears.iter().enumerate() {
             let gear = g + 1; // gear at joint `gear`, between link g (0 = base) and link g+1
-            let r_iw = spec.input_radii_m[g];
-            let ball_local = Vector3::new(0.0, 0.0, lateral);
+            let r_iw = gl.input_radius_m;
+            let ball_local = gl.ball_in_joint_m;
             // The ball hangs on the previous link (or the base) at joint `gear`.
             let (prev_body, world_from_prev, prev_from_joint) = if g == 0 {
                 (placement.base, world_from_base, placement.base_from_k0)
@@ -600,7 +480,7 @@ impl Arm {
                 (
                     links[g - 1],
                     k_frames[g - 1],
-                    Isometry3::translation(spec.link_lengths_m[g - 1], 0.0, 0.0),
+                    Isometry3::translation(links_m[g - 1], 0.0, 0.0),
                 )
             };
             let ball_in_prev = prev_from_joint * Point3::from(ball_local);
@@ -609,7 +489,7 @@ impl Arm {
             let ball = b.body(
                 format!("gear {gear} ball"),
                 &ball_pose,
-                part_mass(spec.part_kg * 4.0, rb),
+                part_mass(spec.part_mass_kg * 4.0, rb),
             );
             // Gear 1's ball is held by the base; later balls ride a carrier that a spring
             // pushes along the joint axis into the input wheel above them (the cosine shaft
@@ -641,20 +521,19 @@ impl Arm {
             let group_c = b.pair_group();
             let group_w1 = b.pair_group();
             let group_d = b.pair_group();
-            let last = gear == n - 1;
+            let last = gl.cosine.is_none();
             let ball_groups = group_in | group_s | if last { Group::NONE } else { group_c };
             let ball_collider = b.sphere(ball, Vector3::zeros(), rb, ball_groups);
             // Input wheel: on the base for gear 1 (the u2 actuator), else the previous cos shaft's far wheel.
             let input_collider = if g == 0 {
-                let center = ball_local + nz * (rb + r_iw);
                 let (mount, wheel, joint) = b.mounted_wheel(
                     "gear 1 input wheel",
                     placement.base,
                     &world_from_base,
-                    (placement.base_from_k0 * Point3::from(center)).coords,
+                    (placement.base_from_k0 * Point3::from(gl.input_in_joint_m)).coords,
                     placement.base_from_k0.rotation * es,
                     (placement.base_from_k0.rotation * nz, -fg),
-                    part_mass(spec.part_kg, r_iw),
+                    part_mass(spec.part_mass_kg, r_iw),
                 );
                 let c = b.sphere(wheel, Vector3::zeros(), r_iw, group_in);
                 if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
@@ -666,7 +545,7 @@ impl Arm {
                 first_input = Some((mount, wheel, joint));
                 c
             } else {
-                let (c, _) = upstream_input.take().unwrap_or((ball_collider, 0.0));
+                let c = upstream_input.take().unwrap_or(ball_collider);
                 // Add this pair's group to the upstream wheel's collider.
                 if let Some(col) = b.world.colliders.get_mut(c) {
                     let groups = col.collision_groups();
@@ -687,135 +566,94 @@ impl Arm {
             // Link g+1 carries the output side.
             let out_link = links[g];
             let world_from_out = k_frames[g];
-            let r_os = spec.sine_radius_m;
-            let o_center = ball_local + es * (rb + r_os);
-            let t_s = nz.cross(&es);
+            let r_os = gl.sine_radius_m;
             // Sine wheel: pushed into the ball along −e_s.
             let (_, ow_s, _) = b.mounted_wheel(
                 &format!("gear {gear} sine wheel"),
                 out_link,
                 &world_from_out,
-                o_center,
-                t_s,
+                gl.sine_in_link_m,
+                gl.sine_axis,
                 (es, -fg),
-                part_mass(spec.part_kg, r_os),
+                part_mass(spec.part_mass_kg, r_os),
             );
             let ow_s_collider = b.sphere(ow_s, Vector3::zeros(), r_os, group_s | group_w1);
             b.contacts.push(MechanismContact {
                 name: format!("gear {gear}: ball – sine wheel"),
                 colliders: [ball_collider, ow_s_collider],
             });
-
-            // Joint gear+1 position in link frame: (l, 0) in K_{g+1}; D sphere on its axis.
-            let l = spec.link_lengths_m[g];
-            let joint_next = Vector3::new(l, 0.0, 0.0);
-            // Sine shaft: from A on the sine wheel's axis line (on the −e_c side) to B on joint
-            // gear+1's axis, raised along n̂ away from the cos shaft.
-            // Apex A on the sine wheel's axis, as far from its centre as W1 will be from A:
-            // a 90° bevel pair whose contact sits well off both axes.
-            let r_w1 = spec.shaft_near_radius_m;
-            let h_a = (r_os + r_w1) / std::f64::consts::SQRT_2;
-            let a_pt = o_center - ec * h_a;
-            let b_pt = joint_next + nz * (lateral + 4.0 * rb);
-            let axis = (b_pt - a_pt).normalize();
-            // W1 on the shaft touching the sine wheel: |A + σ axis − O| = r_os + r_w1.
-            let ao = a_pt - o_center;
-            let (bq, cq) = (
-                2.0 * ao.dot(&axis),
-                ao.norm_squared() - (r_os + r_w1).powi(2),
-            );
-            let sigma1 = 0.5 * (-bq + (bq * bq - 4.0 * cq).max(0.0).sqrt());
-            let w1 = a_pt + axis * sigma1;
-            // W2 on the shaft σ2 before B; D on the joint axis ζ beyond B, touching W2: a
-            // bevel pair with its apex at B.
-            let r_w2 = spec.shaft_far_radius_m;
-            let r_d = spec.joint_sphere_radius_m;
-            let sigma2 = 2.0 * r_w2;
-            let w2 = b_pt - axis * sigma2;
-            // |−σ2·axis − ζ·n̂| = r_w2 + r_d → ζ² + 2σ2(axis·n̂)ζ + σ2² − (r_w2 + r_d)² = 0.
-            let an = axis.dot(&nz);
-            let disc = (sigma2 * an).powi(2) - (sigma2 * sigma2 - (r_w2 + r_d).powi(2));
-            let zeta = -sigma2 * an + disc.max(0.0).sqrt();
-            let d_center = b_pt + nz * zeta;
-            let shaft_center = 0.5 * (w1 + w2);
-            let u1 = (w1 - o_center).normalize();
-            let u2 = (w2 - d_center).normalize();
-            // The shaft's mount pushes it along its axis: W1 into the sine wheel (its contact
-            // normal has an axial part, a bevel pair); D's own spring presses it into W2.
-            let axial = u1.dot(&axis);
+            // The sine shaft's mount pushes it along its axis: W1 into the sine wheel (its
+            // contact normal has an axial part, a bevel pair); D's own spring presses it into W2.
+            let (w1, w2, shaft_center) = (gl.w1_in_link_m, gl.w2_in_link_m, gl.shaft_in_link_m);
             let shaft = b.axial_shaft(
                 &format!("gear {gear} sine shaft"),
                 out_link,
                 &world_from_out,
                 shaft_center,
-                axis,
-                -fd / axial.abs().max(0.2) * axial.signum(),
-                shaft_mass(spec.part_kg * 3.0, (w2 - w1).norm(), 0.005, axis),
+                gl.shaft_axis,
+                gl.shaft_push_n,
+                shaft_mass(
+                    spec.part_mass_kg * 3.0,
+                    (w2 - w1).norm(),
+                    0.005,
+                    gl.shaft_axis,
+                ),
             );
-            let w1_collider = b.sphere(shaft, w1 - shaft_center, r_w1, group_w1);
-            let w2_collider = b.sphere(shaft, w2 - shaft_center, r_w2, group_d);
+            let w1_collider = b.sphere(shaft, w1 - shaft_center, gl.w1_radius_m, group_w1);
+            let w2_collider = b.sphere(shaft, w2 - shaft_center, gl.w2_radius_m, group_d);
             b.contacts.push(MechanismContact {
                 name: format!("gear {gear}: sine wheel – shaft"),
                 colliders: [ow_s_collider, w1_collider],
             });
             let next_link = links[g + 1];
             // D slides along joint gear+1's axis (so it stays on it), pushed into W2.
-            let d_local = d_center - joint_next; // along n̂: the same in K_{gear+1}
-            let push = fd / u2.dot(&nz).abs().max(0.2) * u2.dot(&nz).signum();
             let d_mount = b.spring_mount(
                 &format!("joint {} sphere", gear + 1),
                 next_link,
                 &k_frames[g + 1],
-                d_local,
+                gl.sphere_in_next_m,
                 nz,
-                push,
+                gl.sphere_push_n,
             );
-            let d_collider = b.sphere(d_mount, Vector3::zeros(), r_d, group_d);
+            let d_collider = b.sphere(d_mount, Vector3::zeros(), gl.sphere_radius_m, group_d);
             b.contacts.push(MechanismContact {
                 name: format!("joint {}: shaft – joint sphere", gear + 1),
                 colliders: [w2_collider, d_collider],
             });
-            // Rolling ratios, all relative to link g+1: sine wheel → shaft → next joint.
-            let c1 = o_center + u1 * r_os;
-            let to_shaft = rolling_ratio(t_s, o_center, axis, w1, c1);
-            let c2 = d_center + u2 * r_d;
-            let to_joint = rolling_ratio(axis, w2, nz, joint_next, c2);
-            // ω_OWs = −(r_IW/r_OWs) sin θ · ω_IW (module docs).
-            gear_ratios.push(-(r_iw / r_os) * to_shaft * to_joint * input_chain);
-            stage_ratios.push([to_shaft, to_joint]);
 
-            if !last {
-                let r_oc = l * delta.sin() - rb;
-                let c_center = ball_local + ec * (rb + r_oc);
-                let r_iw_next = spec.input_radii_m[g + 1];
-                // The far wheel sits over the next ball's pole: joint gear+1 + (r_b + r_IW) n̂ at the next lateral.
-                let next_lateral = lateral - rb - r_iw_next;
-                let far_center = joint_next + nz * (next_lateral + rb + r_iw_next);
-                let shaft_mid = 0.5 * (c_center + far_center);
+            if let Some(cs) = &gl.cosine {
+                let shaft_mid = cs.center_in_link_m;
                 let (_, cos_shaft, _) = b.mounted_wheel(
                     &format!("gear {gear} cosine shaft"),
                     out_link,
                     &world_from_out,
                     shaft_mid,
-                    -es,
+                    cs.axis,
                     (ec, -fg),
                     shaft_mass(
-                        spec.part_kg * 3.0,
-                        (far_center - c_center).norm(),
+                        spec.part_mass_kg * 3.0,
+                        (cs.far_in_link_m - cs.wheel_in_link_m).norm(),
                         0.005,
                         es,
                     ),
                 );
-                let oc_collider = b.sphere(cos_shaft, c_center - shaft_mid, r_oc, group_c);
+                let oc_collider = b.sphere(
+                    cos_shaft,
+                    cs.wheel_in_link_m - shaft_mid,
+                    cs.wheel_radius_m,
+                    group_c,
+                );
                 b.contacts.push(MechanismContact {
                     name: format!("gear {gear}: ball – cosine wheel"),
                     colliders: [ball_collider, oc_collider],
                 });
-                let far_collider =
-                    b.sphere(cos_shaft, far_center - shaft_mid, r_iw_next, Group::NONE);
-                upstream_input = Some((far_collider, r_iw_next));
-                input_chain *= r_iw / r_oc;
-                lateral = next_lateral;
+                let far_collider = b.sphere(
+                    cos_shaft,
+                    cs.far_in_link_m - shaft_mid,
+                    cs.far_radius_m,
+                    Group::NONE,
+                );
+                upstream_input = Some(far_collider);
             }
         }
         let (input_mount, input_wheel, input_joint) =
@@ -851,9 +689,9 @@ impl Arm {
             balls,
             bodies,
             contacts,
-            gear_ratios,
-            stage_ratios,
-            delta_rad: delta,
+            gear_ratios: layout.gear_ratios(),
+            stage_ratios: layout.gears.iter().map(|g| g.stage_ratios).collect(),
+            delta_rad: layout.delta_rad,
             base_from_k0: placement.base_from_k0,
             last_angles: placement.joints_rad.clone(),
             springs,

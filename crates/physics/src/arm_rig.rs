@@ -3,10 +3,12 @@
 //! origin; both arms receive the same input, held over each physics step, and the ideal one
 //! integrates (3)–(4) by RK4 with the gear ratios the physical geometry gives.
 
-use crate::arm::{Arm, ArmPlacement, ArmSpec};
+use crate::PhysicsError;
+use crate::arm::{Arm, ArmPlacement};
 use crate::engine::{ASSEMBLY_STEPS, chassis_from_k0};
-use crate::parts::{SolverSettings, new_world};
-use dnmm_control::{ArmGeometry, ArmInput, ArmMount, ControlError};
+use crate::parts::new_world;
+use dnmm_control::{ArmGeometry, ArmInput};
+use dnmm_mechanism::{ArmSpec, Mount, PhysicalSpec, Robot, SolverSettings};
 use rapier3d::prelude::*;
 
 /// The physical arm and its ideal twin, stepping together.
@@ -31,31 +33,49 @@ struct Scratch {
 }
 
 impl ArmRig {
-    /// Builds and assembles the arm at `q0_rad` under gravity `gravity_m_s2` (down).
+    /// Builds and assembles the arm `spec` on links `link_lengths_m` at `q0_rad` under gravity
+    /// `gravity_m_s2` (down).
     ///
     /// # Errors
-    /// A spec whose link lengths or derived gear ratios the ideal model rejects.
+    /// A description out of its domain, or one whose gear ratios the ideal model rejects.
     pub fn new(
         spec: ArmSpec,
+        link_lengths_m: Vec<f64>,
         settings: &SolverSettings,
         gravity_m_s2: f64,
         q0_rad: &[f64],
-    ) -> Result<Self, ControlError> {
+    ) -> Result<Self, PhysicsError> {
+        let mount = Mount {
+            forward_m: 0.0,
+            height_m: 0.0,
+        };
+        let robot = Robot::new(
+            PhysicalSpec {
+                gravity_m_s2,
+                solver: *settings,
+                arm: spec,
+                ..PhysicalSpec::default()
+            },
+            link_lengths_m,
+            mount,
+        )?;
+        if q0_rad.len() != robot.link_lengths_m().len() {
+            return Err(PhysicsError::Start {
+                what: format!(
+                    "{} joint angles for {} links",
+                    q0_rad.len(),
+                    robot.link_lengths_m().len()
+                ),
+            });
+        }
         let mut world = new_world(settings, [0.0, 0.0, -gravity_m_s2]);
         let base =
             world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
         // K_0 at the base body's origin, oriented as on the chassis.
-        let base_from_k0 = chassis_from_k0(
-            &ArmMount {
-                forward_m: 0.0,
-                height_m: 0.0,
-            },
-            0.0,
-        );
-        let links = spec.link_lengths_m.clone();
+        let base_from_k0 = chassis_from_k0(&mount, 0.0);
         let mut arm = Arm::build(
             &mut world,
-            spec,
+            &robot,
             &ArmPlacement {
                 base,
                 base_from_k0,
@@ -63,7 +83,7 @@ impl ArmRig {
             },
         );
         arm.assemble(&mut world, ASSEMBLY_STEPS);
-        let geometry = ArmGeometry::new(links, arm.gear_ratios.clone())?;
+        let geometry = ArmGeometry::new(robot.link_lengths_m().to_vec(), robot.gear_ratios())?;
         let physical_rad = arm.joint_angles(&world, base);
         Ok(Self {
             world,

@@ -1,8 +1,8 @@
 //! The one place where the f32 glam types of Rapier meet the f64 nalgebra types of the
 //! controllers.
 
-use nalgebra::{Vector2, Vector3};
-use rapier3d::prelude::Vector;
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector2, Vector3};
+use rapier3d::prelude::{Pose, Vector};
 
 /// nalgebra f64 → Rapier.
 #[must_use]
@@ -20,4 +20,19 @@ pub fn from_rapier(v: Vector) -> Vector3<f64> {
 #[must_use]
 pub fn planar(v: Vector) -> Vector2<f64> {
     Vector2::new(f64::from(v.x), f64::from(v.y))
+}
+
+/// A Rapier pose as an f64 isometry.
+#[must_use]
+pub fn from_rapier_pose(p: &Pose) -> Isometry3<f64> {
+    let q = p.rotation;
+    Isometry3::from_parts(
+        Translation3::from(from_rapier(p.translation)),
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            f64::from(q.w),
+            f64::from(q.x),
+            f64::from(q.y),
+            f64::from(q.z),
+        )),
+    )
 }

@@ -5,55 +5,19 @@
 //! stops the run when the state turns non-finite, a body speeds away or a mechanism contact
 //! sinks deeper than the bound.
 
-use crate::arm::{Arm, ArmPlacement, ArmSpec};
-use crate::parts::{SolverSettings, new_world};
-use crate::platform::{Platform, PlatformSpec};
-use dnmm_control::{ArmMount, Command, PlatformPose, Sensors};
+use crate::PhysicsError;
+use crate::arm::{Arm, ArmPlacement};
+use crate::parts::new_world;
+use crate::platform::Platform;
+use dnmm_control::{Command, PlatformPose, Sensors};
 use dnmm_engine::{Engine, EngineError, Pose3, Shape, VisualBody};
+use dnmm_mechanism::{Mount, Robot};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 /// Physics steps of the assembly phase (preloads settle with the passive joints clamped) that
 /// precedes t = 0.
 pub const ASSEMBLY_STEPS: usize = 300;
-
-/// Bounds beyond which a run is reported as diverged.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Guard {
-    /// Largest body speed (m/s).
-    pub max_speed_m_s: f64,
-    /// Largest spin of any body (rad/s).
-    pub max_spin_rad_s: f64,
-    /// Deepest allowed overlap of a mechanism contact (m).
-    pub max_penetration_m: f64,
-}
-
-impl Default for Guard {
-    fn default() -> Self {
-        Self {
-            max_speed_m_s: 50.0,
-            max_spin_rad_s: 5_000.0,
-            max_penetration_m: 0.005,
-        }
-    }
-}
-
-/// Everything the physical scene is built from.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PhysicalSpec {
-    /// Gravity (m/s², downwards).
-    pub gravity_m_s2: f64,
-    /// Solver settings.
-    pub solver: SolverSettings,
-    /// The platform.
-    pub platform: PlatformSpec,
-    /// The arm.
-    pub arm: ArmSpec,
-    /// Where the arm sits on the platform.
-    pub mount: ArmMount,
-    /// Divergence bounds.
-    pub guard: Guard,
-}
 
 /// The robot in Rapier.
 pub struct PhysicalEngine {
@@ -63,7 +27,7 @@ pub struct PhysicalEngine {
     pub platform: Platform,
     /// The arm's parts.
     pub arm: Arm,
-    spec: PhysicalSpec,
+    robot: Robot,
     t_s: f64,
     sensors: Sensors,
     u2_rad_s: f64,
@@ -88,7 +52,7 @@ pub const RECENTER_M: f32 = 0.5;
 /// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at the
 /// mount point (the chassis origin is M at wheel-axle height).
 #[must_use]
-pub fn chassis_from_k0(mount: &ArmMount, wheel_radius_m: f64) -> Isometry3<f64> {
+pub fn chassis_from_k0(mount: &Mount, wheel_radius_m: f64) -> Isometry3<f64> {
     let rot = UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
         Vector3::x(),
         Vector3::z(),
@@ -113,9 +77,28 @@ fn snake(name: &str) -> String {
 }
 
 impl PhysicalEngine {
-    /// Builds the scene with M at `pose` and the arm at `joints_rad`.
-    #[must_use]
-    pub fn new(spec: PhysicalSpec, pose: PlatformPose, joints_rad: &[f64]) -> Self {
+    /// Builds the scene of `robot` with M at `pose` and the arm at `joints_rad`.
+    ///
+    /// # Errors
+    /// A start that does not fit the robot: not one joint angle per link, or a non-finite
+    /// pose or angle.
+    pub fn new(robot: Robot, pose: PlatformPose, joints_rad: &[f64]) -> Result<Self, PhysicsError> {
+        let links = robot.link_lengths_m().len();
+        if joints_rad.len() != links {
+            return Err(PhysicsError::Start {
+                what: format!("{} joint angles for {links} links", joints_rad.len()),
+            });
+        }
+        if !(pose.x_m.is_finite()
+            && pose.y_m.is_finite()
+            && pose.theta_rad.is_finite()
+            && joints_rad.iter().all(|q| q.is_finite()))
+        {
+            return Err(PhysicsError::Start {
+                what: format!("a non-finite start: {pose:?}, joints {joints_rad:?}"),
+            });
+        }
+        let spec = robot.spec();
         let mut world = new_world(&spec.solver, [0.0, 0.0, -spec.gravity_m_s2]);
         let mut platform = Platform::build(
             &mut world,
@@ -126,10 +109,10 @@ impl PhysicalEngine {
         );
         let placement = ArmPlacement {
             base: platform.chassis,
-            base_from_k0: chassis_from_k0(&spec.mount, spec.platform.wheel_radius_m),
+            base_from_k0: chassis_from_k0(&robot.mount(), spec.platform.wheel_radius_m),
             joints_rad: joints_rad.to_vec(),
         };
-        let mut arm = Arm::build(&mut world, spec.arm.clone(), &placement);
+        let mut arm = Arm::build(&mut world, &robot, &placement);
         platform.drive(&mut world, 0.0, 0.0);
         arm.assemble(&mut world, ASSEMBLY_STEPS);
         // The wheels rolled a little while the arm settled: hold where they are now.
@@ -175,7 +158,7 @@ impl PhysicalEngine {
             world,
             platform,
             arm,
-            spec,
+            robot,
             t_s: 0.0,
             sensors,
             u2_rad_s: 0.0,
@@ -185,12 +168,12 @@ impl PhysicalEngine {
             origin_m: [0.0; 2],
         };
         engine.visuals = engine.build_visuals();
-        engine
+        Ok(engine)
     }
 
     fn build_visuals(&self) -> Vec<(RigidBodyHandle, Pose, VisualBody)> {
         let mut out = Vec::new();
-        let [lx, ly, lz] = self.spec.platform.chassis_size_m;
+        let [lx, ly, lz] = self.robot.spec().platform.chassis_size_m;
         out.push((
             self.platform.chassis,
             Pose::IDENTITY,
@@ -205,7 +188,7 @@ impl PhysicalEngine {
             .arm
             .links
             .iter()
-            .zip(&self.spec.arm.link_lengths_m)
+            .zip(self.robot.link_lengths_m())
             .enumerate()
         {
             out.push((
@@ -264,10 +247,10 @@ impl PhysicalEngine {
         &self.arm.gear_ratios
     }
 
-    /// The spec the scene was built from.
+    /// The robot the scene was built from.
     #[must_use]
-    pub fn spec(&self) -> &PhysicalSpec {
-        &self.spec
+    pub fn robot(&self) -> &Robot {
+        &self.robot
     }
 
     /// Every body with a name: ground, platform, arm.
@@ -380,7 +363,7 @@ impl PhysicalEngine {
     }
 
     fn check(&self) -> Result<(), EngineError> {
-        let g = &self.spec.guard;
+        let g = &self.robot.spec().guard;
         for (_, body) in self.world.bodies.iter() {
             let (v, w) = (body.linvel(), body.angvel());
             let p = body.translation();

@@ -16,3 +16,21 @@ pub mod platform;
 pub mod rig;
 
 pub use rapier3d;
+
+/// A physical scene that cannot be built as asked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PhysicsError {
+    /// The start state does not fit the robot.
+    #[error("the physical robot cannot start from {what}")]
+    Start {
+        /// What is wrong with it.
+        what: String,
+    },
+    /// The robot's description is out of its domain.
+    #[error(transparent)]
+    Mechanism(#[from] dnmm_mechanism::MechanismError),
+    /// The ideal model beside a test stand rejects the geometry.
+    #[error(transparent)]
+    Control(#[from] dnmm_control::ControlError),
+}

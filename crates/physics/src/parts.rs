@@ -1,54 +1,8 @@
 //! Building blocks: a world with the solver settings rolling contacts need, sphere "wheels" on
 //! revolute joints, spring-preloaded mounts, and measurements of relative spin and contacts.
 
+use dnmm_mechanism::SolverSettings;
 use rapier3d::prelude::*;
-
-/// Solver settings of a physical scene.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SolverSettings {
-    /// Physics time step (s).
-    pub dt_s: f64,
-    /// Rapier substeps per step.
-    pub substeps: usize,
-    /// Length unit (m): scales Rapier's tolerances (allowed penetration 0.005 × unit).
-    pub length_unit_m: f64,
-    /// Projected Gauss–Seidel iterations inside each substep. Chains of stiff constraints (a
-    /// motor driving a wheel that drives a ball that drives a loaded wheel) need 2 or more to
-    /// pass their impulses along.
-    pub pgs_iterations: usize,
-    /// Natural frequency of the contact constraints (Hz). Rapier's default of 30 Hz lets a
-    /// 5 N preload sink the wheels by millimetres into the ball, which unloads the springs;
-    /// 1 kHz keeps penetration at micrometres.
-    pub contact_hz: f64,
-}
-
-impl Default for SolverSettings {
-    fn default() -> Self {
-        Self {
-            dt_s: 1e-3,
-            substeps: 8,
-            length_unit_m: 0.01,
-            pgs_iterations: 8,
-            contact_hz: 1000.0,
-        }
-    }
-}
-
-impl SolverSettings {
-    /// The cheapest setting found that meets every open-loop accuracy target (arm 1° RMS per
-    /// joint without gravity, gear and platform targets): dt = 0.5 ms, 16 substeps, 2 PGS. The
-    /// arm's error follows the substep length (1/32 000 s here) more than the iteration count:
-    /// at 1 ms and 8 substeps joint 3 is 2.6° off even with 8 iterations.
-    #[must_use]
-    pub fn accurate() -> Self {
-        Self {
-            dt_s: 5e-4,
-            substeps: 16,
-            pgs_iterations: 2,
-            ..Self::default()
-        }
-    }
-}
 
 /// A Rapier world configured for rolling contacts.
 pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWorld {

@@ -7,63 +7,9 @@
 //! casters sit on spherical joints (ball transfer units) and roll in any direction.
 
 use crate::parts::{ContactReading, Servo, contact_reading};
+use dnmm_mechanism::PlatformSpec;
 use nalgebra::Vector3;
 use rapier3d::prelude::*;
-
-/// Dimensions, masses and motor strength of the platform.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlatformSpec {
-    /// Chassis box (length, width, height) (m).
-    pub chassis_size_m: [f64; 3],
-    /// Chassis mass (kg).
-    pub chassis_kg: f64,
-    /// Drive wheel radius r (m).
-    pub wheel_radius_m: f64,
-    /// Distance between the drive wheels' contact points b (m).
-    pub wheel_separation_m: f64,
-    /// Drive wheel mass (kg).
-    pub wheel_kg: f64,
-    /// Friction coefficient of the drive wheels on the ground.
-    pub wheel_friction: f64,
-    /// Caster ball radius (m).
-    pub caster_radius_m: f64,
-    /// Caster distance ahead of and behind the axle (m).
-    pub caster_offset_m: f64,
-    /// Caster ball mass (kg).
-    pub caster_kg: f64,
-    /// Friction coefficient of the casters on the ground.
-    pub caster_friction: f64,
-    /// Velocity gain of the wheel motors (N·m per rad/s).
-    pub motor_gain_n_m_s: f64,
-    /// Torque limit of the wheel motors (N·m).
-    pub motor_max_torque_n_m: f64,
-    /// Integral gain of the wheel servos' PI velocity loops (N·m per rad of lag behind the
-    /// integrated command); 0 makes them plain velocity motors. See [`Servo`].
-    pub motor_integral_n_m_rad: f64,
-}
-
-impl Default for PlatformSpec {
-    fn default() -> Self {
-        Self {
-            // Long and heavy enough to carry the arm: its ~8 kg swinging out to 1.4 m tipped a
-            // 20 kg, 0.6 m chassis onto a caster and lifted the drive wheels (measured: their
-            // load fell to 0 N for tenths of a second during steering).
-            chassis_size_m: [0.9, 0.4, 0.12],
-            chassis_kg: 60.0,
-            wheel_radius_m: 0.1,
-            wheel_separation_m: 0.5,
-            wheel_kg: 1.0,
-            wheel_friction: 1.0,
-            caster_radius_m: 0.04,
-            caster_offset_m: 0.4,
-            caster_kg: 0.3,
-            caster_friction: 0.5,
-            motor_gain_n_m_s: 20.0,
-            motor_max_torque_n_m: 30.0,
-            motor_integral_n_m_rad: 200.0,
-        }
-    }
-}
 
 /// Handles of the platform's parts.
 #[derive(Clone, Debug)]
@@ -133,7 +79,7 @@ impl Platform {
                 .pose(pose)
                 .can_sleep(false)
                 .additional_mass_properties(MassProperties::from_cuboid(
-                    spec.chassis_kg as f32 / (lx * ly * lz),
+                    spec.chassis_mass_kg as f32 / (lx * ly * lz),
                     Vector::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
                 )),
         );
@@ -146,7 +92,10 @@ impl Platform {
             let wheel = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .pose(Pose::from_parts(pose * local, rotation))
-                    .additional_mass_properties(sphere_mass(spec.wheel_kg, spec.wheel_radius_m))
+                    .additional_mass_properties(sphere_mass(
+                        spec.wheel_mass_kg,
+                        spec.wheel_radius_m,
+                    ))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );
@@ -177,7 +126,10 @@ impl Platform {
             let caster = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .pose(Pose::from_parts(pose * local, rotation))
-                    .additional_mass_properties(sphere_mass(spec.caster_kg, spec.caster_radius_m))
+                    .additional_mass_properties(sphere_mass(
+                        spec.caster_mass_kg,
+                        spec.caster_radius_m,
+                    ))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );

@@ -1,16 +1,54 @@
 //! Domain checks and construction of the controller and initial state from a [`Scenario`].
 
 use crate::error::ScenarioError;
-use crate::types::{ArmLawKind, ArmStrategyKind, Direction, PathSpec, Scenario, SegmentToml};
+use crate::types::{
+    ArmLawKind, ArmStrategyKind, Direction, GearRatios, PathSpec, Scenario, SegmentToml,
+};
 use dnmm_control::{
     ActuatorLimits, ArmGeometry, ArmLaw, ArmMount, Circle, Composite, ControlError, Controller,
     Line, Path, PlatformPose, SamsonLaw, SegmentSpec, Strategy, StrategyConfig, Turn,
 };
+use dnmm_mechanism::Robot;
 use nalgebra::{Matrix2, Vector2};
+
+/// Which engines a run drives with the scenario's controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Engines {
+    /// The paper's kinematic equations alone.
+    Ideal,
+    /// The physical robot alone.
+    Physical,
+    /// Both, in lockstep under one controller.
+    Both,
+}
+
+impl Engines {
+    /// Whether the ideal engine runs.
+    #[must_use]
+    pub fn ideal(self) -> bool {
+        matches!(self, Self::Ideal | Self::Both)
+    }
+
+    /// Whether the physical engine runs.
+    #[must_use]
+    pub fn physical(self) -> bool {
+        matches!(self, Self::Physical | Self::Both)
+    }
+}
+
+/// Below this gravity (m/s²) the physical robot's wheels barely grip.
+const WEIGHTLESS_M_S2: f64 = 1.0;
 
 /// A checked scenario turned into the objects a run needs.
 #[derive(Debug)]
 pub struct Built {
+    /// The engines it was built for.
+    pub engines: Engines,
+    /// The physical robot's validated description: present when a physical engine runs or
+    /// the gear ratios come from its geometry.
+    pub robot: Option<Robot>,
+    /// The gear ratios a_2..a_n the controller uses.
+    pub gear_ratios: Vec<f64>,
     /// The controller, shared by every engine of the run.
     pub controller: Controller,
     /// Initial platform pose.
@@ -129,12 +167,12 @@ impl Ctx<'_> {
 }
 
 impl Scenario {
-    /// Checks every value against its domain and builds the controller and initial state.
-    /// `file` names the scenario in messages.
+    /// Checks every value against its domain and builds the controller and initial state for
+    /// a run of `engines`. `file` names the scenario in messages.
     ///
     /// # Errors
     /// The first field out of its domain, or an initial point outside a Frenet region.
-    pub fn build(&self, file: &str) -> Result<Built, ScenarioError> {
+    pub fn build(&self, file: &str, engines: Engines) -> Result<Built, ScenarioError> {
         let cx = Ctx { file };
         let mut warnings = Vec::new();
         let sim = &self.simulation;
@@ -195,7 +233,8 @@ impl Scenario {
         }
 
         let a = &self.arm;
-        let arm = ArmGeometry::new(a.link_lengths_m.clone(), a.gear_ratios.clone())
+        let (robot, gear_ratios) = self.gear_ratios(file, engines, &mut warnings)?;
+        let arm = ArmGeometry::new(a.link_lengths_m.clone(), gear_ratios.clone())
             .map_err(|e| cx.control_error("arm", e))?;
         if a.initial_joints_rad.len() != arm.n_joints() {
             return Err(cx.invalid(
@@ -299,12 +338,69 @@ impl Scenario {
             controller
         };
         Ok(Built {
+            engines,
+            robot,
+            gear_ratios,
             controller,
             initial_pose,
             initial_joints_rad: a.initial_joints_rad.clone(),
             mount,
             warnings,
         })
+    }
+}
+
+impl Scenario {
+    /// The robot (when `engines` or the ratios need it) and the gear ratios the controller
+    /// uses: a physical run's are always the geometry's, said aloud when a listed value
+    /// differs; listed values are checked in any case.
+    fn gear_ratios(
+        &self,
+        file: &str,
+        engines: Engines,
+        warnings: &mut Vec<String>,
+    ) -> Result<(Option<Robot>, Vec<f64>), ScenarioError> {
+        let cx = Ctx { file };
+        let listed = match &self.arm.gear_ratios {
+            GearRatios::Listed(v) => {
+                ArmGeometry::new(self.arm.link_lengths_m.clone(), v.clone())
+                    .map_err(|e| cx.control_error("arm", e))?;
+                Some(v.clone())
+            }
+            GearRatios::From(_) => None,
+        };
+        let robot = if engines.physical() || listed.is_none() {
+            Some(self.robot(file)?)
+        } else {
+            None
+        };
+        if engines.physical() {
+            let g = self.physical.gravity_m_s2;
+            if g < WEIGHTLESS_M_S2 {
+                warnings.push(format!(
+                    "physical.gravity_m_s2 = {g}: the drive wheels grip the ground only through \
+                     the robot's weight, so the physical platform will barely move and the arm's \
+                     motion will push the chassis about"
+                ));
+            }
+        }
+        let ratios = match (&robot, listed) {
+            (Some(r), Some(v)) if engines.physical() => {
+                let geometry = r.gear_ratios();
+                if v != geometry {
+                    warnings.push(format!(
+                        "arm.gear_ratios = {v:?} differs from the physical robot's geometry \
+                         {geometry:?}: the controller of this run uses the geometry's on every \
+                         engine (write arm.gear_ratios = \"geometry\" to say so)"
+                    ));
+                }
+                geometry
+            }
+            (_, Some(v)) => v,
+            (Some(r), None) => r.gear_ratios(),
+            (None, None) => Vec::new(),
+        };
+        Ok((robot, ratios))
     }
 }
 

@@ -2,7 +2,8 @@
 //! checks that turn a file into a [`dnmm_control::Controller`] and an initial state.
 //!
 //! Every failure is a [`ScenarioError`] naming the file, the field (as a dotted path) and the
-//! value. Not here: engines and integration settings beyond their plain values.
+//! value. The `[physical]` section is the mechanism crate's description, embedded as it is.
+//! Not here: engines (the scenario describes a run; the engines are built from it above).
 
 mod build;
 mod error;
@@ -10,10 +11,10 @@ mod load;
 mod physical;
 mod types;
 
-pub use build::Built;
+pub use build::{Built, Engines};
+pub use dnmm_mechanism::{self as mechanism, PhysicalSpec, Robot};
 pub use error::ScenarioError;
 pub use load::{Override, Segment, load_file, load_str};
-pub use physical::{ArmPhysical, GuardPhysical, Physical, PlatformPhysical, Solver};
 pub use types::*;
 
 /// Scenarios compiled into the binary, by name: the first is the default.

@@ -24,9 +24,9 @@ pub struct Scenario {
     pub platform: Platform,
     /// The arm.
     pub arm: Arm,
-    /// The physical scene (Rapier); defaults throughout.
+    /// The physical robot's description; defaults throughout.
     #[serde(default)]
-    pub physical: crate::physical::Physical,
+    pub physical: dnmm_mechanism::PhysicalSpec,
 }
 
 /// Timing of a run.
@@ -229,14 +229,34 @@ pub struct ArcSegment {
     pub angle_rad: f64,
 }
 
+/// Where the arm's gear ratios a_2..a_n come from.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged, expecting = "a list of gear ratios, or \"geometry\"")]
+pub enum GearRatios {
+    /// The values listed.
+    Listed(Vec<f64>),
+    /// Computed from the physical robot's geometry.
+    From(RatioSource),
+}
+
+/// A source of gear ratios other than a list.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum RatioSource {
+    /// The physical robot's gear geometry.
+    Geometry,
+}
+
 /// The arm: geometry, start, path, law.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Arm {
     /// l_1..l_n (m), n ≥ 2, each > 0.
     pub link_lengths_m: Vec<f64>,
-    /// a_2..a_n, each > 0 (dimensionless).
-    pub gear_ratios: Vec<f64>,
+    /// a_2..a_n, each > 0 (dimensionless), or `"geometry"`: the ratios the physical robot's
+    /// gears give. A physical run always uses the geometry's (with a warning when a listed
+    /// value differs).
+    pub gear_ratios: GearRatios,
     /// θ_1..θ_n at t = 0 (rad).
     pub initial_joints_rad: Vec<f64>,
     /// Arm base on the platform: [ahead of the axle midpoint, above the ground] (m).

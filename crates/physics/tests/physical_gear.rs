@@ -14,7 +14,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use dnmm_physics::parts::SolverSettings;
+use dnmm_mechanism::SolverSettings;
 use dnmm_physics::rig::{GearRig, GearRigSpec, ratio_errors};
 
 fn measure(load_n_m_s: f64, settings: &SolverSettings) -> dnmm_physics::rig::RatioErrors {

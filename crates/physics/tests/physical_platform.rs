@@ -9,8 +9,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use dnmm_physics::parts::{SolverSettings, new_world};
-use dnmm_physics::platform::{Platform, PlatformSpec};
+use dnmm_mechanism::{PlatformSpec, SolverSettings};
+use dnmm_physics::parts::new_world;
+use dnmm_physics::platform::Platform;
 
 /// Algebraic (Kåsa) circle fit: (centre x, centre y, radius).
 fn fit_circle(points: &[[f64; 2]]) -> (f64, f64, f64) {

@@ -16,14 +16,14 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use dnmm_physics::arm::ArmSpec;
+use dnmm_mechanism::ArmSpec;
+use dnmm_mechanism::SolverSettings;
 use dnmm_physics::arm_rig::{ArmRig, sine_inputs};
-use dnmm_physics::parts::SolverSettings;
 
 fn rms_deg(gravity_m_s2: f64) -> Vec<f64> {
-    let spec = ArmSpec::for_links(vec![0.65, 0.65, 0.2]);
     let mut rig = ArmRig::new(
-        spec,
+        ArmSpec::default(),
+        vec![0.65, 0.65, 0.2],
         &SolverSettings::accurate(),
         gravity_m_s2,
         &[0.3, 0.6732, -std::f64::consts::FRAC_PI_3],

@@ -1,0 +1,118 @@
+//! The physical robot's description: platform, arm mechanism, gears, solver settings and
+//! divergence guard, as a scenario's `[physical]` section writes them; the domain of every
+//! field; and the layout computed from a valid description (frames, part centres, rolling
+//! radii, contact points, preloads and the gear ratios a_i).
+//!
+//! Pure f64 math, no physics engine and no I/O: the scenario embeds these types (with the
+//! `serde` feature), the physical engine assembles its bodies from a [`Robot`], and the
+//! controllers take the gear ratios from [`Robot::gear_ratios`]. Not here: Rapier, control laws,
+//! file names (the scenario adds them to errors).
+
+mod error;
+mod layout;
+mod spec;
+mod validate;
+
+pub use error::MechanismError;
+pub use layout::{ArmLayout, CosineShaft, GearLayout, rolling_ratio};
+pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
+pub use validate::{Range, validate};
+
+/// Where the arm's base sits on the chassis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mount {
+    /// Ahead of the axle midpoint M (m).
+    pub forward_m: f64,
+    /// Above the ground (m).
+    pub height_m: f64,
+}
+
+/// A validated robot: its description, the arm's links and mount, and the layout they give.
+/// The only way to get one is [`Robot::new`], so every field is in its domain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    spec: PhysicalSpec,
+    link_lengths_m: Vec<f64>,
+    mount: Mount,
+    input_radii_m: Vec<f64>,
+    layout: ArmLayout,
+}
+
+impl Robot {
+    /// Checks `spec` for an arm of `link_lengths_m` (m, at least two links, each > 0) on
+    /// `mount`, and computes its layout.
+    ///
+    /// # Errors
+    /// A field out of its range (named relative to the `[physical]` section, or `links` and
+    /// `mount` for the arm's kinematic description), or parts that do not fit the links.
+    pub fn new(
+        spec: PhysicalSpec,
+        link_lengths_m: Vec<f64>,
+        mount: Mount,
+    ) -> Result<Self, MechanismError> {
+        if link_lengths_m.len() < 2 {
+            return Err(MechanismError::invalid(
+                "links",
+                format!("{link_lengths_m:?}"),
+                "the ball-gear arm needs at least two links",
+            ));
+        }
+        for (i, l) in link_lengths_m.iter().enumerate() {
+            Range::positive(100.0).check(&format!("links[{i}]"), *l)?;
+        }
+        Range::non_negative(100.0).check("mount.height_m", mount.height_m)?;
+        if !mount.forward_m.is_finite() {
+            return Err(MechanismError::invalid(
+                "mount.forward_m",
+                mount.forward_m,
+                "must be finite",
+            ));
+        }
+        validate(&spec, &link_lengths_m)?;
+        let input_radii_m = spec.arm.input_radii_for(link_lengths_m.len() - 1);
+        let layout = ArmLayout::new(&spec.arm, &link_lengths_m, &input_radii_m);
+        Ok(Self {
+            spec,
+            link_lengths_m,
+            mount,
+            input_radii_m,
+            layout,
+        })
+    }
+
+    /// The description.
+    #[must_use]
+    pub fn spec(&self) -> &PhysicalSpec {
+        &self.spec
+    }
+
+    /// Link lengths l_1..l_n (m).
+    #[must_use]
+    pub fn link_lengths_m(&self) -> &[f64] {
+        &self.link_lengths_m
+    }
+
+    /// The arm's mount on the chassis.
+    #[must_use]
+    pub fn mount(&self) -> Mount {
+        self.mount
+    }
+
+    /// Input wheel radii of gears 1..n−1 (m), resolved from the description's defaults.
+    #[must_use]
+    pub fn input_radii_m(&self) -> &[f64] {
+        &self.input_radii_m
+    }
+
+    /// The arm's layout.
+    #[must_use]
+    pub fn layout(&self) -> &ArmLayout {
+        &self.layout
+    }
+
+    /// The gear ratios a_2..a_n the geometry gives.
+    #[must_use]
+    pub fn gear_ratios(&self) -> Vec<f64> {
+        self.layout.gear_ratios()
+    }
+}

@@ -1,0 +1,264 @@
+//! The robot's physical description as a scenario's `[physical]` section writes it. Every field
+//! has a default (the robot dnmm ships), so a scenario names only what it changes.
+
+#[cfg(feature = "serde")]
+use serde::Deserialize;
+
+/// Everything the physical robot is built from, but the arm's link lengths and mount (the
+/// kinematic description shared with the controllers).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct PhysicalSpec {
+    /// Gravity (m/s², downwards); 0 turns it off.
+    pub gravity_m_s2: f64,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Platform dimensions and motors.
+    pub platform: PlatformSpec,
+    /// Arm mechanism.
+    pub arm: ArmSpec,
+    /// Divergence bounds.
+    pub guard: Guard,
+}
+
+impl Default for PhysicalSpec {
+    fn default() -> Self {
+        Self {
+            gravity_m_s2: 9.81,
+            solver: SolverSettings::default(),
+            platform: PlatformSpec::default(),
+            arm: ArmSpec::default(),
+            guard: Guard::default(),
+        }
+    }
+}
+
+/// Solver settings of the physical scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct SolverSettings {
+    /// Physics step (s); the control period must be a whole number of steps.
+    pub dt_s: f64,
+    /// Substeps per step.
+    pub substeps: usize,
+    /// Projected Gauss–Seidel iterations inside each substep. Chains of stiff constraints (a
+    /// motor driving a wheel that drives a ball that drives a loaded wheel) need 2 or more to
+    /// pass their impulses along.
+    pub pgs_iterations: usize,
+    /// Natural frequency of the contact constraints (Hz). Rapier's default of 30 Hz lets a
+    /// 5 N preload sink the wheels by millimetres into the ball, which unloads the springs;
+    /// 1 kHz keeps penetration at micrometres.
+    pub contact_hz: f64,
+    /// Rapier's length unit (m): scales its tolerances (allowed penetration 0.005 × unit).
+    pub length_unit_m: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            dt_s: 1e-3,
+            substeps: 8,
+            pgs_iterations: 8,
+            contact_hz: 1000.0,
+            length_unit_m: 0.01,
+        }
+    }
+}
+
+impl SolverSettings {
+    /// The cheapest setting found that meets every open-loop accuracy target (arm 1° RMS per
+    /// joint without gravity, gear and platform targets): dt = 0.5 ms, 16 substeps, 2 PGS. The
+    /// arm's error follows the substep length (1/32 000 s here) more than the iteration count.
+    #[must_use]
+    pub fn accurate() -> Self {
+        Self {
+            dt_s: 5e-4,
+            substeps: 16,
+            pgs_iterations: 2,
+            ..Self::default()
+        }
+    }
+}
+
+/// Platform dimensions (m), masses (kg), friction and motors. Frames: the chassis origin is the
+/// axle midpoint M, x the heading, y to the left.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct PlatformSpec {
+    /// Chassis box (length, width, height) (m).
+    pub chassis_size_m: [f64; 3],
+    /// Chassis mass (kg).
+    pub chassis_mass_kg: f64,
+    /// Drive wheel radius r (m).
+    pub wheel_radius_m: f64,
+    /// Distance between the drive wheels' contact points b (m).
+    pub wheel_separation_m: f64,
+    /// Drive wheel mass (kg).
+    pub wheel_mass_kg: f64,
+    /// Friction coefficient of the drive wheels on the ground.
+    pub wheel_friction: f64,
+    /// Caster ball radius (m).
+    pub caster_radius_m: f64,
+    /// Caster distance ahead of and behind the axle (m).
+    pub caster_offset_m: f64,
+    /// Caster ball mass (kg).
+    pub caster_mass_kg: f64,
+    /// Friction coefficient of the casters on the ground.
+    pub caster_friction: f64,
+    /// Wheel servo proportional gain K_p (N·m per rad/s of rate error).
+    pub motor_gain_n_m_s: f64,
+    /// Wheel servo torque limit (N·m).
+    pub motor_max_torque_n_m: f64,
+    /// Wheel servo integral gain K_i (N·m per rad of lag behind the integrated command);
+    /// 0: a plain velocity motor.
+    pub motor_integral_n_m_rad: f64,
+}
+
+impl Default for PlatformSpec {
+    fn default() -> Self {
+        Self {
+            // Long and heavy enough that the arm's ~8 kg swinging out to 1.4 m keeps both
+            // drive wheels loaded.
+            chassis_size_m: [0.9, 0.4, 0.12],
+            chassis_mass_kg: 60.0,
+            wheel_radius_m: 0.1,
+            wheel_separation_m: 0.5,
+            wheel_mass_kg: 1.0,
+            wheel_friction: 1.0,
+            caster_radius_m: 0.04,
+            caster_offset_m: 0.4,
+            caster_mass_kg: 0.3,
+            caster_friction: 0.5,
+            motor_gain_n_m_s: 20.0,
+            motor_max_torque_n_m: 30.0,
+            motor_integral_n_m_rad: 200.0,
+        }
+    }
+}
+
+/// Arm mechanism dimensions (m), masses (kg), preloads (N) and motors.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct ArmSpec {
+    /// Mass of each link (kg), spread along it.
+    pub link_mass_kg: f64,
+    /// Ball radius r_b (m).
+    pub ball_radius_m: f64,
+    /// Input wheel radius r_IW of each gear 1..n−1 (m); empty: 0.01 m for gear 1, 0.02 m after.
+    pub input_radii_m: Vec<f64>,
+    /// Sine wheel radius (m).
+    pub sine_radius_m: f64,
+    /// Cosine wheel radius of the first geared link (m); the others follow from the common δ.
+    pub cosine_radius_m: f64,
+    /// Radius of the shaft wheel W1 that the sine wheel drives (m).
+    pub shaft_near_radius_m: f64,
+    /// Radius of the shaft wheel W2 that drives the next joint (m). W2 meets the joint sphere
+    /// D near D's pole, so the joint's torque reaches this contact through a short lever; a
+    /// wider W2 moves the contact out from the bevel apex and raises its torque capacity.
+    pub shaft_far_radius_m: f64,
+    /// Radius of the sphere D on the next link's joint axis (m).
+    pub joint_sphere_radius_m: f64,
+    /// Preload of the gear contacts (N).
+    pub gear_preload_n: f64,
+    /// Preload of the shaft drives (N).
+    pub drive_preload_n: f64,
+    /// Stiffness of the preload springs (N/m).
+    pub spring_n_m: f64,
+    /// Friction coefficient of the transmission contacts.
+    pub friction: f64,
+    /// Mass of each ball, wheel and shaft (kg).
+    pub part_mass_kg: f64,
+    /// Mass of each spring mount (kg).
+    pub mount_mass_kg: f64,
+    /// Arm servo (joint 1 and gear 1's input wheel) proportional gain K_p (N·m per rad/s of
+    /// rate error).
+    pub motor_gain_n_m_s: f64,
+    /// Arm servo torque limit (N·m).
+    pub motor_max_torque_n_m: f64,
+    /// Arm servo integral gain K_i (N·m per rad of lag behind the integrated command); 0: a
+    /// plain velocity motor.
+    pub motor_integral_n_m_rad: f64,
+}
+
+impl Default for ArmSpec {
+    fn default() -> Self {
+        Self {
+            link_mass_kg: 0.6,
+            ball_radius_m: 0.02,
+            input_radii_m: Vec::new(),
+            sine_radius_m: 0.01,
+            cosine_radius_m: 0.01,
+            shaft_near_radius_m: 0.02,
+            shaft_far_radius_m: 0.03,
+            joint_sphere_radius_m: 0.1,
+            gear_preload_n: 300.0,
+            drive_preload_n: 300.0,
+            spring_n_m: 2_000.0,
+            friction: 2.0,
+            part_mass_kg: 0.2,
+            mount_mass_kg: 0.5,
+            // Stiff enough for an 8 kg arm reaching 1.4 m.
+            motor_gain_n_m_s: 200.0,
+            motor_max_torque_n_m: 150.0,
+            motor_integral_n_m_rad: 10_000.0,
+        }
+    }
+}
+
+impl ArmSpec {
+    /// The input wheel radii for `gears` gears: the listed ones, or the default (0.01 m for
+    /// gear 1, 0.02 m after) when none are listed.
+    #[must_use]
+    pub fn input_radii_for(&self, gears: usize) -> Vec<f64> {
+        if !self.input_radii_m.is_empty() {
+            return self.input_radii_m.clone();
+        }
+        let mut radii = vec![0.02; gears];
+        if let Some(first) = radii.first_mut() {
+            *first = 0.01;
+        }
+        radii
+    }
+}
+
+/// Bounds beyond which a physical run is reported as diverged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct Guard {
+    /// Largest body speed (m/s).
+    pub max_speed_m_s: f64,
+    /// Largest spin of any body (rad/s).
+    pub max_spin_rad_s: f64,
+    /// Deepest allowed overlap of a mechanism contact (m).
+    pub max_penetration_m: f64,
+}
+
+impl Default for Guard {
+    fn default() -> Self {
+        Self {
+            max_speed_m_s: 50.0,
+            max_spin_rad_s: 5_000.0,
+            max_penetration_m: 0.005,
+        }
+    }
+}

@@ -1,0 +1,275 @@
+//! The domain of every field of the description: each number has a physical range, and a value
+//! outside it is refused with the field named.
+
+use crate::error::MechanismError;
+use crate::spec::PhysicalSpec;
+
+/// An interval of allowed values: `[lo, hi]`, or `(lo, hi]` when `lo_open`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// Lower end.
+    pub lo: f64,
+    /// Whether the lower end itself is refused.
+    pub lo_open: bool,
+    /// Upper end (allowed).
+    pub hi: f64,
+}
+
+impl Range {
+    /// `(0, hi]`: a positive quantity.
+    #[must_use]
+    pub const fn positive(hi: f64) -> Self {
+        Self {
+            lo: 0.0,
+            lo_open: true,
+            hi,
+        }
+    }
+
+    /// `[0, hi]`: a quantity that may be zero (off).
+    #[must_use]
+    pub const fn non_negative(hi: f64) -> Self {
+        Self {
+            lo: 0.0,
+            lo_open: false,
+            hi,
+        }
+    }
+
+    /// Whether `v` lies in the range (never for NaN).
+    #[must_use]
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        };
+        above && v <= self.hi
+    }
+
+    /// `v`, or an error naming `field` and the range.
+    ///
+    /// # Errors
+    /// `v` outside the range, or not finite.
+    pub fn check(&self, field: &str, v: f64) -> Result<(), MechanismError> {
+        if self.contains(v) {
+            Ok(())
+        } else {
+            Err(MechanismError::invalid(
+                field,
+                v,
+                format!("must be in {self}"),
+            ))
+        }
+    }
+}
+
+impl std::fmt::Display for Range {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let open = if self.lo_open { '(' } else { '[' };
+        write!(f, "{open}{}, {}]", self.lo, self.hi)
+    }
+}
+
+/// Most counts of solver iterations a run may ask for.
+const MAX_ITERATIONS: usize = 1000;
+
+/// Checks every field of `spec` against its range, and the geometry that must fit the arm's
+/// `link_lengths_m` (the cosine shaft reaches the next ball only on a long enough link).
+///
+/// # Errors
+/// The first field out of its range.
+pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), MechanismError> {
+    Range::non_negative(100.0).check("gravity_m_s2", spec.gravity_m_s2)?;
+    let s = &spec.solver;
+    Range::positive(0.1).check("solver.dt_s", s.dt_s)?;
+    Range::positive(1e6).check("solver.contact_hz", s.contact_hz)?;
+    Range::positive(10.0).check("solver.length_unit_m", s.length_unit_m)?;
+    for (field, v) in [
+        ("solver.substeps", s.substeps),
+        ("solver.pgs_iterations", s.pgs_iterations),
+    ] {
+        if v == 0 || v > MAX_ITERATIONS {
+            return Err(MechanismError::invalid(
+                field,
+                v,
+                format!("must be between 1 and {MAX_ITERATIONS}"),
+            ));
+        }
+    }
+
+    let p = &spec.platform;
+    for (i, v) in p.chassis_size_m.iter().enumerate() {
+        Range::positive(10.0).check(&format!("platform.chassis_size_m[{i}]"), *v)?;
+    }
+    for (field, v, range) in [
+        (
+            "platform.chassis_mass_kg",
+            p.chassis_mass_kg,
+            Range::positive(10_000.0),
+        ),
+        (
+            "platform.wheel_radius_m",
+            p.wheel_radius_m,
+            Range::positive(5.0),
+        ),
+        (
+            "platform.wheel_separation_m",
+            p.wheel_separation_m,
+            Range::positive(10.0),
+        ),
+        (
+            "platform.wheel_mass_kg",
+            p.wheel_mass_kg,
+            Range::positive(1_000.0),
+        ),
+        (
+            "platform.wheel_friction",
+            p.wheel_friction,
+            Range::non_negative(10.0),
+        ),
+        (
+            "platform.caster_radius_m",
+            p.caster_radius_m,
+            Range::positive(5.0),
+        ),
+        (
+            "platform.caster_offset_m",
+            p.caster_offset_m,
+            Range::positive(10.0),
+        ),
+        (
+            "platform.caster_mass_kg",
+            p.caster_mass_kg,
+            Range::positive(1_000.0),
+        ),
+        (
+            "platform.caster_friction",
+            p.caster_friction,
+            Range::non_negative(10.0),
+        ),
+        (
+            "platform.motor_gain_n_m_s",
+            p.motor_gain_n_m_s,
+            Range::positive(1e6),
+        ),
+        (
+            "platform.motor_max_torque_n_m",
+            p.motor_max_torque_n_m,
+            Range::positive(1e6),
+        ),
+        (
+            "platform.motor_integral_n_m_rad",
+            p.motor_integral_n_m_rad,
+            Range::non_negative(1e8),
+        ),
+    ] {
+        range.check(field, v)?;
+    }
+    if p.caster_radius_m > p.wheel_radius_m {
+        return Err(MechanismError::invalid(
+            "platform.caster_radius_m",
+            p.caster_radius_m,
+            "a caster larger than the drive wheels lifts them off the ground",
+        ));
+    }
+
+    let a = &spec.arm;
+    let gears = link_lengths_m.len().saturating_sub(1);
+    let input_radii = a.input_radii_for(gears);
+    if input_radii.len() != gears {
+        return Err(MechanismError::invalid(
+            "arm.input_radii_m",
+            format!("{:?}", a.input_radii_m),
+            format!("needs one radius per gear ({gears})"),
+        ));
+    }
+    for (i, r) in input_radii.iter().enumerate() {
+        Range::positive(1.0).check(&format!("arm.input_radii_m[{i}]"), *r)?;
+    }
+    for (field, v, range) in [
+        ("arm.link_mass_kg", a.link_mass_kg, Range::positive(1_000.0)),
+        ("arm.ball_radius_m", a.ball_radius_m, Range::positive(1.0)),
+        ("arm.sine_radius_m", a.sine_radius_m, Range::positive(1.0)),
+        (
+            "arm.cosine_radius_m",
+            a.cosine_radius_m,
+            Range::positive(1.0),
+        ),
+        (
+            "arm.shaft_near_radius_m",
+            a.shaft_near_radius_m,
+            Range::positive(1.0),
+        ),
+        (
+            "arm.shaft_far_radius_m",
+            a.shaft_far_radius_m,
+            Range::positive(1.0),
+        ),
+        (
+            "arm.joint_sphere_radius_m",
+            a.joint_sphere_radius_m,
+            Range::positive(1.0),
+        ),
+        (
+            "arm.gear_preload_n",
+            a.gear_preload_n,
+            Range::non_negative(1e6),
+        ),
+        (
+            "arm.drive_preload_n",
+            a.drive_preload_n,
+            Range::non_negative(1e6),
+        ),
+        ("arm.spring_n_m", a.spring_n_m, Range::positive(1e9)),
+        ("arm.friction", a.friction, Range::non_negative(10.0)),
+        ("arm.part_mass_kg", a.part_mass_kg, Range::positive(1_000.0)),
+        (
+            "arm.mount_mass_kg",
+            a.mount_mass_kg,
+            Range::positive(1_000.0),
+        ),
+        (
+            "arm.motor_gain_n_m_s",
+            a.motor_gain_n_m_s,
+            Range::positive(1e6),
+        ),
+        (
+            "arm.motor_max_torque_n_m",
+            a.motor_max_torque_n_m,
+            Range::positive(1e6),
+        ),
+        (
+            "arm.motor_integral_n_m_rad",
+            a.motor_integral_n_m_rad,
+            Range::non_negative(1e8),
+        ),
+    ] {
+        range.check(field, v)?;
+    }
+    // The cosine shaft is offset from its joint by r_b + r_OWc, which must fit within every
+    // geared link with room for the next ball.
+    let offset = a.ball_radius_m + a.cosine_radius_m;
+    if let Some((i, l)) = link_lengths_m
+        .iter()
+        .take(gears)
+        .enumerate()
+        .find(|(_, l)| **l <= 2.0 * offset + a.ball_radius_m)
+    {
+        return Err(MechanismError::invalid(
+            "arm.cosine_radius_m",
+            a.cosine_radius_m,
+            format!(
+                "with ball radius {} m the cosine shaft cannot reach the next ball on link {} ({l} m)",
+                a.ball_radius_m,
+                i + 1
+            ),
+        ));
+    }
+
+    let g = &spec.guard;
+    Range::positive(1e4).check("guard.max_speed_m_s", g.max_speed_m_s)?;
+    Range::positive(1e6).check("guard.max_spin_rad_s", g.max_spin_rad_s)?;
+    Range::positive(1.0).check("guard.max_penetration_m", g.max_penetration_m)?;
+    Ok(())
+}
