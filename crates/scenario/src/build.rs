@@ -1,4 +1,9 @@
 //! Domain checks and construction of the controller and initial state from a [`Scenario`].
+//!
+//! The checks come in two steps: first every number of the non-physical sections against its
+//! physical range (one table, `ranges`: the ranges the schema's doc comments state), then the
+//! checks that involve several fields or the built objects (period within the duration, Λ
+//! positive definite, the start inside a Frenet region, …).
 
 use crate::error::ScenarioError;
 use crate::types::{ArmLawKind, ArmStrategyKind, Direction, PathSpec, Scenario, SegmentToml};
@@ -7,6 +12,399 @@ use dnmm_control::{
     Line, Path, PlatformPose, SamsonLaw, SegmentSpec, Strategy, StrategyConfig, Turn,
 };
 use nalgebra::{Matrix2, Vector2};
+use std::f64::consts::PI;
+use std::fmt;
+
+/// Where a number must lie: `[lo, hi]`, or `(lo, hi]` when `lo` itself is excluded, in `unit`.
+/// It prints as the schema's doc comments write it, e.g. `(0, 100] m/s`; NaN is never inside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Range {
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+    unit: &'static str,
+}
+
+impl Range {
+    /// `[lo, hi]`.
+    const fn closed(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo,
+            hi,
+            lo_open: false,
+            unit,
+        }
+    }
+
+    /// `(0, hi]`.
+    const fn positive(hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo: 0.0,
+            hi,
+            lo_open: true,
+            unit,
+        }
+    }
+
+    /// `[-hi, hi]`.
+    const fn within(hi: f64, unit: &'static str) -> Self {
+        Self::closed(-hi, hi, unit)
+    }
+
+    fn contains(self, v: f64) -> bool {
+        let above_lo = if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        };
+        above_lo && v <= self.hi
+    }
+
+    /// Refuses `value` of `field` when it lies outside.
+    fn check(self, file: &str, field: &str, value: f64) -> Result<(), ScenarioError> {
+        if self.contains(value) {
+            return Ok(());
+        }
+        Err(ScenarioError::Invalid {
+            file: file.to_owned(),
+            field: field.to_owned(),
+            // `{:?}` prints 1e300 as `1e300`, where `{}` would print all 301 digits.
+            value: format!("{value:?}"),
+            reason: format!("must be in {self}"),
+        })
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let open = if self.lo_open { '(' } else { '[' };
+        write!(f, "{open}{}, {}]", bound(self.lo), bound(self.hi))?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
+/// A bound as a reader writes it: `4π`, `1e-9`, `1e6`, `0.001`, `100`.
+fn bound(x: f64) -> String {
+    let turns = x / PI;
+    if x != 0.0 && turns.abs() <= 64.0 && turns.fract() == 0.0 {
+        format!("{turns}π")
+    } else if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// How many elements an array must hold, or what an integer field must be: `[lo, hi]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Count {
+    lo: usize,
+    hi: usize,
+    /// What is counted (`links`), or empty for an integer field.
+    unit: &'static str,
+}
+
+impl Count {
+    fn check(self, file: &str, field: &str, n: usize) -> Result<(), ScenarioError> {
+        if (self.lo..=self.hi).contains(&n) {
+            return Ok(());
+        }
+        let value = if self.unit.is_empty() {
+            n.to_string()
+        } else {
+            format!("{n} {}", self.unit)
+        };
+        Err(ScenarioError::Invalid {
+            file: file.to_owned(),
+            field: field.to_owned(),
+            value,
+            reason: format!("must be in {self}"),
+        })
+    }
+}
+
+impl fmt::Display for Count {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{}, {}]", self.lo, self.hi)?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
+/// Any angle: two turns either way, so unwrapped angles pass and degrees typed as radians
+/// (90, 180) do not.
+const ANGLE: Range = Range::within(4.0 * PI, "rad");
+/// Durations: the run and the strategy's timeout (1e6 s is about 11 days).
+const DURATION: Range = Range::positive(1e6, "s");
+/// Bounds of motor and turn rates.
+const RATE_LIMIT: Range = Range::positive(1e3, "rad/s");
+/// Gains with unit 1/s.
+const GAIN_PER_S: Range = Range::positive(1e3, "1/s");
+/// Integral gains.
+const INTEGRAL: Range = Range::closed(0.0, 1e6, "1/s²");
+/// Distances in the arm base frame.
+const ARM_DISTANCE: Range = Range::positive(100.0, "m");
+/// σ_min(K_l) below which the strategy re-plans (0.05 by default; 0: never). K's scale is
+/// that of the links, at most 100 m.
+const SIGMA_REPLAN: Range = Range::closed(0.0, 100.0, "");
+/// σ_min(K) below which the law is regularized (1e-3 by default). Not 0: the regularized
+/// inputs grow as 1/threshold, so a tiny one lets them overflow.
+const SIGMA_SINGULAR: Range = Range::closed(1e-9, 100.0, "");
+
+/// The ranges of a path's numbers, which depend on the plane the path lies in.
+struct PathRanges {
+    /// Each coordinate of a point.
+    position: Range,
+    /// Circle and arc radii: at least 1 mm, so curvature stays at most 1000 1/m.
+    radius: Range,
+    /// Line segment lengths.
+    length: Range,
+}
+
+/// `platform.path`, in the world plane: 10 km either way.
+const PLATFORM_PATH: PathRanges = PathRanges {
+    position: Range::within(1e4, "m"),
+    radius: Range::closed(1e-3, 1e4, "m"),
+    length: Range::positive(1e4, "m"),
+};
+
+/// `arm.path`, in the arm base frame: 100 m either way (links are at most 100 m).
+const ARM_PATH: PathRanges = PathRanges {
+    position: Range::within(100.0, "m"),
+    radius: Range::closed(1e-3, 100.0, "m"),
+    length: Range::positive(100.0, "m"),
+};
+
+/// The range of a number or of a count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Bounded {
+    Real(f64, Range),
+    Count(usize, Count),
+}
+
+/// Numbers by the dotted path a user writes in the file or in `--set` (`arm.link_lengths_m[2]`).
+#[derive(Default)]
+struct Table(Vec<(String, Bounded)>);
+
+impl Table {
+    fn real(&mut self, field: impl Into<String>, value: f64, range: Range) {
+        self.0.push((field.into(), Bounded::Real(value, range)));
+    }
+
+    fn optional(&mut self, field: &str, value: Option<f64>, range: Range) {
+        if let Some(v) = value {
+            self.real(field, v, range);
+        }
+    }
+
+    fn each(&mut self, field: &str, values: &[f64], range: Range) {
+        for (i, v) in values.iter().enumerate() {
+            self.real(format!("{field}[{i}]"), *v, range);
+        }
+    }
+
+    fn count(&mut self, field: impl Into<String>, n: usize, count: Count) {
+        self.0.push((field.into(), Bounded::Count(n, count)));
+    }
+
+    fn path(&mut self, prefix: &str, spec: &PathSpec, r: &PathRanges) {
+        match spec {
+            PathSpec::Line(l) => {
+                self.each(&format!("{prefix}.origin_m"), &l.origin_m, r.position);
+                self.real(format!("{prefix}.heading_rad"), l.heading_rad, ANGLE);
+            }
+            PathSpec::Circle(c) => {
+                self.each(&format!("{prefix}.center_m"), &c.center_m, r.position);
+                self.real(format!("{prefix}.radius_m"), c.radius_m, r.radius);
+                self.real(
+                    format!("{prefix}.start_angle_rad"),
+                    c.start_angle_rad,
+                    ANGLE,
+                );
+            }
+            PathSpec::Composite(c) => {
+                self.each(&format!("{prefix}.start_m"), &c.start_m, r.position);
+                self.real(format!("{prefix}.heading_rad"), c.heading_rad, ANGLE);
+                let segments = format!("{prefix}.segments");
+                self.count(
+                    segments.clone(),
+                    c.segments.len(),
+                    Count {
+                        lo: 1,
+                        hi: 10_000,
+                        unit: "segments",
+                    },
+                );
+                for (i, seg) in c.segments.iter().enumerate() {
+                    let field = format!("{segments}[{i}]");
+                    match seg {
+                        SegmentToml::Line(l) => {
+                            self.real(format!("{field}.length_m"), l.length_m, r.length);
+                        }
+                        SegmentToml::Arc(a) => {
+                            self.real(format!("{field}.radius_m"), a.radius_m, r.radius);
+                            self.real(format!("{field}.angle_rad"), a.angle_rad, ANGLE);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Every number of the non-physical sections with its physical range, in the file's order.
+/// The doc comments of `types.rs` state the same ranges (a unit test holds them together).
+fn ranges(s: &Scenario) -> Vec<(String, Bounded)> {
+    let mut t = Table::default();
+    let sim = &s.simulation;
+    t.real("simulation.duration_s", sim.duration_s, DURATION);
+    t.real(
+        "simulation.control_period_s",
+        sim.control_period_s,
+        Range::closed(1e-6, 10.0, "s"),
+    );
+    let ideal = &s.ideal;
+    t.count(
+        "ideal.substeps",
+        usize::try_from(ideal.substeps).unwrap_or(usize::MAX),
+        Count {
+            lo: 1,
+            hi: 100_000,
+            unit: "",
+        },
+    );
+    t.real("ideal.rtol", ideal.rtol, Range::closed(1e-14, 1.0, ""));
+    t.real("ideal.atol", ideal.atol, Range::closed(1e-15, 1.0, ""));
+    let l = &s.limits;
+    t.optional("limits.u1_rad_s", l.u1_rad_s, RATE_LIMIT);
+    t.optional("limits.u2_rad_s", l.u2_rad_s, RATE_LIMIT);
+    t.optional("limits.v_m_s", l.v_m_s, Range::positive(100.0, "m/s"));
+    t.optional("limits.omega_rad_s", l.omega_rad_s, RATE_LIMIT);
+
+    let p = &s.platform;
+    t.real(
+        "platform.initial.x_m",
+        p.initial.x_m,
+        PLATFORM_PATH.position,
+    );
+    t.real(
+        "platform.initial.y_m",
+        p.initial.y_m,
+        PLATFORM_PATH.position,
+    );
+    t.real("platform.initial.theta_rad", p.initial.theta_rad, ANGLE);
+    t.path("platform.path", &p.path, &PLATFORM_PATH);
+    let c = &p.controller;
+    t.real(
+        "platform.controller.v_m_s",
+        c.v_m_s,
+        Range::within(100.0, "m/s"),
+    );
+    t.real(
+        "platform.controller.k2_per_m2",
+        c.k2_per_m2,
+        Range::positive(1e4, "1/m²"),
+    );
+    t.real("platform.controller.k3_per_s", c.k3_per_s, GAIN_PER_S);
+
+    let a = &s.arm;
+    t.count(
+        "arm.link_lengths_m",
+        a.link_lengths_m.len(),
+        Count {
+            lo: 2,
+            hi: 64,
+            unit: "links",
+        },
+    );
+    t.each(
+        "arm.link_lengths_m",
+        &a.link_lengths_m,
+        Range::closed(1e-3, 100.0, "m"),
+    );
+    t.each(
+        "arm.gear_ratios",
+        &a.gear_ratios,
+        Range::closed(1e-3, 1e3, ""),
+    );
+    t.each("arm.initial_joints_rad", &a.initial_joints_rad, ANGLE);
+    t.real("arm.mount_m[0]", a.mount_m[0], Range::within(100.0, "m"));
+    t.real(
+        "arm.mount_m[1]",
+        a.mount_m[1],
+        Range::closed(0.0, 100.0, "m"),
+    );
+    t.path("arm.path", &a.path, &ARM_PATH);
+    let ac = &a.controller;
+    for (i, row) in ac.lambda_per_s.iter().enumerate() {
+        t.each(
+            &format!("arm.controller.lambda_per_s[{i}]"),
+            row,
+            Range::within(1e3, "1/s"),
+        );
+    }
+    t.real(
+        "arm.controller.lambda_l_per_s",
+        ac.lambda_l_per_s,
+        GAIN_PER_S,
+    );
+    t.real(
+        "arm.controller.v2_m_s",
+        ac.v2_m_s,
+        Range::within(10.0, "m/s"),
+    );
+    t.real(
+        "arm.controller.singular_sigma_threshold",
+        ac.singular_sigma_threshold,
+        SIGMA_SINGULAR,
+    );
+    let st = &a.strategy;
+    t.optional("arm.strategy.u_max_rad_s", st.u_max_rad_s, RATE_LIMIT);
+    t.real(
+        "arm.strategy.steer_gain",
+        st.steer_gain,
+        Range::positive(1.0, ""),
+    );
+    t.real(
+        "arm.strategy.tolerance_rad",
+        st.tolerance_rad,
+        Range::positive(1.0, "rad"),
+    );
+    t.real("arm.strategy.replan_sigma", st.replan_sigma, SIGMA_REPLAN);
+    t.real("arm.strategy.local_timeout_s", st.local_timeout_s, DURATION);
+    t.real("arm.strategy.landing_l_m", st.landing_l_m, ARM_DISTANCE);
+    t.real(
+        "arm.strategy.follow_lambda_per_s",
+        st.follow_lambda_per_s,
+        GAIN_PER_S,
+    );
+    t.real(
+        "arm.strategy.follow_replan_l_m",
+        st.follow_replan_l_m,
+        ARM_DISTANCE,
+    );
+    t.real(
+        "arm.strategy.follow_integral_per_s2",
+        st.follow_integral_per_s2,
+        INTEGRAL,
+    );
+    t.real(
+        "arm.strategy.local_integral_per_s2",
+        st.local_integral_per_s2,
+        INTEGRAL,
+    );
+    t.optional(
+        "arm.strategy.accel_max_rad_s2",
+        st.accel_max_rad_s2,
+        Range::positive(1e6, "rad/s²"),
+    );
+    t.0
+}
 
 /// A checked scenario turned into the objects a run needs.
 #[derive(Debug)]
@@ -66,14 +464,6 @@ impl Ctx<'_> {
         }
     }
 
-    fn positive(&self, field: &str, v: f64) -> Result<(), ScenarioError> {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(self.invalid(field, v, "must be finite and > 0"))
-        }
-    }
-
     fn path(&self, prefix: &str, spec: &PathSpec) -> Result<Box<dyn Path>, ScenarioError> {
         let v2 = |a: [f64; 2]| Vector2::new(a[0], a[1]);
         let path: Box<dyn Path> = match spec {
@@ -96,14 +486,10 @@ impl Ctx<'_> {
                 for (i, seg) in c.segments.iter().enumerate() {
                     let field = format!("{prefix}.segments[{i}]");
                     specs.push(match seg {
-                        SegmentToml::Line(l) => {
-                            self.positive(&format!("{field}.length_m"), l.length_m)?;
-                            SegmentSpec::Line {
-                                length_m: l.length_m,
-                            }
-                        }
+                        SegmentToml::Line(l) => SegmentSpec::Line {
+                            length_m: l.length_m,
+                        },
                         SegmentToml::Arc(a) => {
-                            self.positive(&format!("{field}.radius_m"), a.radius_m)?;
                             if a.angle_rad == 0.0 {
                                 return Err(self.invalid(
                                     format!("{field}.angle_rad"),
@@ -133,13 +519,18 @@ impl Scenario {
     /// `file` names the scenario in messages.
     ///
     /// # Errors
-    /// The first field out of its domain, or an initial point outside a Frenet region.
+    /// The first field outside its range (in the file's order), else the first that fails a
+    /// check involving other fields, or an initial point outside a Frenet region.
     pub fn build(&self, file: &str) -> Result<Built, ScenarioError> {
+        for (field, bounded) in ranges(self) {
+            match bounded {
+                Bounded::Real(v, range) => range.check(file, &field, v)?,
+                Bounded::Count(n, count) => count.check(file, &field, n)?,
+            }
+        }
         let cx = Ctx { file };
         let mut warnings = Vec::new();
         let sim = &self.simulation;
-        cx.positive("simulation.duration_s", sim.duration_s)?;
-        cx.positive("simulation.control_period_s", sim.control_period_s)?;
         if sim.control_period_s > sim.duration_s {
             return Err(cx.invalid(
                 "simulation.control_period_s",
@@ -162,15 +553,6 @@ impl Scenario {
                 periods.round()
             ));
         }
-        if self.ideal.substeps == 0 || self.ideal.substeps > 100_000 {
-            return Err(cx.invalid(
-                "ideal.substeps",
-                self.ideal.substeps,
-                "must be between 1 and 100000",
-            ));
-        }
-        cx.positive("ideal.rtol", self.ideal.rtol)?;
-        cx.positive("ideal.atol", self.ideal.atol)?;
         let l = &self.limits;
         let limits = ActuatorLimits::new(l.u1_rad_s, l.u2_rad_s, l.v_m_s, l.omega_rad_s)
             .map_err(|e| cx.control_error("limits", e))?;
@@ -202,13 +584,6 @@ impl Scenario {
                 "arm.initial_joints_rad",
                 format!("{:?}", a.initial_joints_rad),
                 format!("needs {} angles, one per link", arm.n_joints()),
-            ));
-        }
-        if a.mount_m[1] < 0.0 {
-            return Err(cx.invalid(
-                "arm.mount_m[1]",
-                a.mount_m[1],
-                "the arm base cannot be below the ground",
             ));
         }
         let mount = ArmMount {
@@ -321,4 +696,114 @@ fn reach_warning(arm: &ArmGeometry, path: &dyn Path) -> Option<String> {
     (farthest > reach).then(|| {
         format!("arm.path reaches {farthest:.3} m from the arm base, beyond the arm's reach of {reach:.3} m: the end effector cannot follow all of it")
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The doc comment of every `pub` field of `types.rs`, by field name (a name such as
+    /// `radius_m` has several).
+    fn field_docs() -> Vec<(String, String)> {
+        let mut docs = Vec::new();
+        let mut doc = String::new();
+        for line in include_str!("types.rs").lines().map(str::trim) {
+            if let Some(d) = line.strip_prefix("///") {
+                doc.push_str(d);
+                doc.push(' ');
+            } else if !line.starts_with("#[") {
+                // An attribute sits between a doc comment and its field; anything else ends it.
+                if let Some((name, _)) = line.strip_prefix("pub ").and_then(|l| l.split_once(':')) {
+                    docs.push((name.to_owned(), doc.clone()));
+                }
+                doc.clear();
+            }
+        }
+        docs
+    }
+
+    /// The numeric fields of `types.rs`, by name.
+    fn numeric_fields() -> Vec<String> {
+        let mut names = Vec::new();
+        for line in include_str!("types.rs").lines().map(str::trim) {
+            if let Some((name, ty)) = line.strip_prefix("pub ").and_then(|l| l.split_once(':'))
+                && ["f64", "u32"].iter().any(|t| ty.contains(t))
+            {
+                names.push(name.to_owned());
+            }
+        }
+        names
+    }
+
+    /// Scenarios that between them hold every kind of path in both places and every optional
+    /// number.
+    fn covering() -> Vec<Scenario> {
+        let (name, text) = crate::builtin("bounded-orientation").unwrap();
+        let composite = "{kind = \"composite\", start_m = [0.0, 0.0], heading_rad = 0.0, \
+                         segments = [{kind = \"line\", length_m = 1.0}, \
+                         {kind = \"arc\", radius_m = 1.0, angle_rad = 1.0}]}";
+        let line = "{kind = \"line\", origin_m = [0.0, 0.0], heading_rad = 0.0}";
+        let mut all = Vec::new();
+        for (platform, arm) in [(line, composite), (composite, line)] {
+            let sets = [
+                format!("platform.path={platform}"),
+                format!("arm.path={arm}"),
+                "arm.strategy.u_max_rad_s=2.0".to_owned(),
+            ];
+            all.push(crate::load_str(&name, text, &sets).unwrap());
+        }
+        all.push(crate::load_str(&name, text, &[]).unwrap());
+        all
+    }
+
+    /// Strips indices and the parents: `arm.path.segments[1].radius_m` → `radius_m`.
+    fn leaf(field: &str) -> &str {
+        let last = field.rsplit('.').next().unwrap_or(field);
+        last.split('[').next().unwrap_or(last)
+    }
+
+    #[test]
+    fn the_schema_docs_state_every_range_that_is_checked() {
+        let docs = field_docs();
+        for s in covering() {
+            for (field, bounded) in ranges(&s) {
+                let range = match bounded {
+                    Bounded::Real(_, r) => r.to_string(),
+                    Bounded::Count(_, c) => c.to_string(),
+                };
+                let name = leaf(&field);
+                assert!(
+                    docs.iter()
+                        .any(|(n, d)| n == name && d.contains(&format!("`{range}`"))),
+                    "no doc comment of a field `{name}` in types.rs states `{range}` ({field})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_numeric_field_has_a_range() {
+        let checked: Vec<String> = covering()
+            .iter()
+            .flat_map(ranges)
+            .map(|(f, _)| leaf(&f).to_owned())
+            .collect();
+        for name in numeric_fields() {
+            assert!(
+                checked.contains(&name),
+                "`{name}` has no range in build::ranges"
+            );
+        }
+    }
+
+    #[test]
+    fn bounds_print_as_written() {
+        assert_eq!(ANGLE.to_string(), "[-4π, 4π] rad");
+        assert_eq!(DURATION.to_string(), "(0, 1e6] s");
+        assert_eq!(SIGMA_SINGULAR.to_string(), "[1e-9, 100]");
+        assert_eq!(PLATFORM_PATH.radius.to_string(), "[0.001, 10000] m");
+        assert!(ANGLE.contains(4.0 * PI) && !ANGLE.contains(4.0 * PI + 1e-9));
+        assert!(!DURATION.contains(0.0) && DURATION.contains(1e6));
+        assert!(!ANGLE.contains(f64::NAN) && !ANGLE.contains(f64::INFINITY));
+    }
 }

@@ -1,5 +1,12 @@
 //! The scenario file's schema. Every field is documented with its unit; the TOML files in
 //! `assets/scenarios/` carry the same documentation as comments.
+//!
+//! Every number also has a physical range, written in its doc comment as an interval with its
+//! unit (`(0, 100] m/s`: above 0, at most 100). [`Scenario::build`] refuses a value outside it,
+//! naming the field, the value and the range. The ranges are generous (no research setting
+//! should need more) but exclude what cannot be meant: infinities, NaN, 1e300, a negative
+//! length or gain. Some fields have further checks that involve other fields (the control
+//! period is at most the duration, Λ is positive definite, …); those are written too.
 
 use serde::Deserialize;
 
@@ -33,9 +40,9 @@ pub struct Scenario {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
-    /// Simulated duration (s), > 0.
+    /// Simulated duration, `(0, 1e6] s` (about 11 days).
     pub duration_s: f64,
-    /// Control period (s), > 0 and ≤ the duration.
+    /// Control period, `[1e-6, 10] s`, at most the duration and at most 1e9 periods in it.
     pub control_period_s: f64,
 }
 
@@ -57,13 +64,13 @@ pub struct Ideal {
     /// `sampled` (default) or `continuous`.
     #[serde(default)]
     pub mode: IdealModeKind,
-    /// RK4 substeps per control period in sampled mode (≥ 1).
+    /// RK4 substeps per control period in sampled mode, `[1, 100000]`.
     #[serde(default = "default_substeps")]
     pub substeps: u32,
-    /// Relative tolerance of the continuous integrator.
+    /// Relative tolerance of the continuous integrator, `[1e-14, 1]`.
     #[serde(default = "default_rtol")]
     pub rtol: f64,
-    /// Absolute tolerance of the continuous integrator (m, rad).
+    /// Absolute tolerance of the continuous integrator (m, rad), `[1e-15, 1]`.
     #[serde(default = "default_atol")]
     pub atol: f64,
 }
@@ -93,13 +100,13 @@ impl Default for Ideal {
 #[derive(Clone, Debug, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Limits {
-    /// |u1| bound (rad/s).
+    /// |u1| bound, `(0, 1000] rad/s`.
     pub u1_rad_s: Option<f64>,
-    /// |u2| bound (rad/s).
+    /// |u2| bound, `(0, 1000] rad/s`.
     pub u2_rad_s: Option<f64>,
-    /// |v| bound (m/s).
+    /// |v| bound, `(0, 100] m/s`.
     pub v_m_s: Option<f64>,
-    /// |ω| bound (rad/s).
+    /// |ω| bound, `(0, 1000] rad/s`.
     pub omega_rad_s: Option<f64>,
 }
 
@@ -119,11 +126,11 @@ pub struct Platform {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Pose {
-    /// x (m).
+    /// x, `[-10000, 10000] m`.
     pub x_m: f64,
-    /// y (m).
+    /// y, `[-10000, 10000] m`.
     pub y_m: f64,
-    /// Heading from the x axis (rad).
+    /// Heading from the x axis, `[-4π, 4π] rad`.
     pub theta_rad: f64,
 }
 
@@ -131,15 +138,17 @@ pub struct Pose {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformController {
-    /// Constant forward speed v (m/s).
+    /// Constant forward speed v, `[-100, 100] m/s` (0 stands still, < 0 reverses).
     pub v_m_s: f64,
-    /// k2 (1/m²), > 0.
+    /// k2, `(0, 10000] 1/m²`.
     pub k2_per_m2: f64,
-    /// k3 (1/s), > 0.
+    /// k3, `(0, 1000] 1/s`.
     pub k3_per_s: f64,
 }
 
-/// A planar path, parameterized by arc length.
+/// A planar path, parameterized by arc length. Its positions and lengths are bounded by the
+/// plane it lies in: the world for `platform.path` (10 km), the arm base frame for `arm.path`
+/// (100 m).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum PathSpec {
@@ -155,9 +164,10 @@ pub enum PathSpec {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LineSpec {
-    /// A point of the line (m).
+    /// A point of the line; each coordinate in `[-10000, 10000] m` for `platform.path`,
+    /// `[-100, 100] m` for `arm.path`.
     pub origin_m: [f64; 2],
-    /// Direction of travel (rad).
+    /// Direction of travel, `[-4π, 4π] rad`.
     pub heading_rad: f64,
 }
 
@@ -175,13 +185,14 @@ pub enum Direction {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CircleSpec {
-    /// Centre (m).
+    /// Centre; each coordinate in `[-10000, 10000] m` for `platform.path`, `[-100, 100] m` for
+    /// `arm.path`.
     pub center_m: [f64; 2],
-    /// Radius (m), > 0.
+    /// Radius, `[0.001, 10000] m` for `platform.path`, `[0.001, 100] m` for `arm.path`.
     pub radius_m: f64,
     /// `clockwise` or `counter-clockwise`.
     pub direction: Direction,
-    /// Polar angle of the point s = 0 (rad).
+    /// Polar angle of the point s = 0, `[-4π, 4π] rad`.
     #[serde(default)]
     pub start_angle_rad: f64,
 }
@@ -190,14 +201,15 @@ pub struct CircleSpec {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CompositeSpec {
-    /// Start point (m).
+    /// Start point; each coordinate in `[-10000, 10000] m` for `platform.path`, `[-100, 100] m`
+    /// for `arm.path`.
     pub start_m: [f64; 2],
-    /// Start heading (rad).
+    /// Start heading, `[-4π, 4π] rad`.
     pub heading_rad: f64,
     /// Whether the route closes on itself (checked).
     #[serde(default)]
     pub closed: bool,
-    /// The segments, in order.
+    /// The segments, in order: `[1, 10000] segments`.
     pub segments: Vec<SegmentToml>,
 }
 
@@ -215,7 +227,7 @@ pub enum SegmentToml {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LineSegment {
-    /// Length (m), > 0.
+    /// Length, `(0, 10000] m` for `platform.path`, `(0, 100] m` for `arm.path`.
     pub length_m: f64,
 }
 
@@ -223,9 +235,9 @@ pub struct LineSegment {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ArcSegment {
-    /// Radius (m), > 0.
+    /// Radius, `[0.001, 10000] m` for `platform.path`, `[0.001, 100] m` for `arm.path`.
     pub radius_m: f64,
-    /// Signed turn (rad): > 0 left, < 0 right.
+    /// Signed turn, `[-4π, 4π] rad` and nonzero: > 0 left, < 0 right.
     pub angle_rad: f64,
 }
 
@@ -233,13 +245,14 @@ pub struct ArcSegment {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Arm {
-    /// l_1..l_n (m), n ≥ 2, each > 0.
+    /// l_1..l_n: `[2, 64] links`, each `[0.001, 100] m`.
     pub link_lengths_m: Vec<f64>,
-    /// a_2..a_n, each > 0 (dimensionless).
+    /// a_2..a_n (dimensionless), one per link after the first, each `[0.001, 1000]`.
     pub gear_ratios: Vec<f64>,
-    /// θ_1..θ_n at t = 0 (rad).
+    /// θ_1..θ_n at t = 0, one per link, each `[-4π, 4π] rad`.
     pub initial_joints_rad: Vec<f64>,
-    /// Arm base on the platform: [ahead of the axle midpoint, above the ground] (m).
+    /// Arm base on the platform: [ahead of the axle midpoint, `[-100, 100] m`; above the
+    /// ground, `[0, 100] m`].
     #[serde(default = "default_mount")]
     pub mount_m: [f64; 2],
     /// Π(s) in the arm base frame (x forward, z up).
@@ -269,30 +282,31 @@ pub enum ArmStrategyKind {
 pub struct ArmStrategy {
     /// `paper` or `steer-then-follow`.
     pub kind: ArmStrategyKind,
-    /// Bound of |u1| and |u2| the strategy plans with (rad/s); default: the smaller of
-    /// `limits.u1_rad_s` and `limits.u2_rad_s`, else 3.
+    /// Bound of |u1| and |u2| the strategy plans with, `(0, 1000] rad/s` and at most
+    /// `limits.u1_rad_s` and `limits.u2_rad_s`; default: the smaller of those limits, else 3.
     pub u_max_rad_s: Option<f64>,
-    /// Fraction of a steering move's remaining error removed per control period, in (0, 1].
+    /// Fraction of a steering move's remaining error removed per control period, `(0, 1]`.
     pub steer_gain: f64,
-    /// A steering move is done within this of its target (rad).
+    /// A steering move is done within this of its target, `(0, 1] rad`.
     pub tolerance_rad: f64,
-    /// Re-plan when σ_min(K_l) falls below this before convergence.
+    /// Re-plan when σ_min(K_l) falls below this before convergence, `[0, 100]` (0: never).
     pub replan_sigma: f64,
     /// Re-plan when law (19), still more than 1 cm or 0.1 rad off, has not halved its error for
-    /// this long (s).
+    /// this long, `(0, 1e6] s`.
     pub local_timeout_s: f64,
-    /// Re-plan when a finished plan has left the arm farther than this from the path (m).
+    /// Re-plan when a finished plan has left the arm farther than this from the path,
+    /// `(0, 100] m`.
     pub landing_l_m: f64,
-    /// Gain on l_m while following the path without orientation (1/s).
+    /// Gain on l_m while following the path without orientation, `(0, 1000] 1/s`.
     pub follow_lambda_per_s: f64,
-    /// Re-enter when the arm is pushed this far off the path while following (m).
+    /// Re-enter when the arm is pushed this far off the path while following, `(0, 100] m`.
     pub follow_replan_l_m: f64,
-    /// Integral gain on l_m while following (1/s²; 0: none).
+    /// Integral gain on l_m while following, `[0, 1e6] 1/s²` (0: none).
     pub follow_integral_per_s2: f64,
-    /// Integral gain on (l_m, θ̃_m) of law (19) near the path (1/s²; 0: none).
+    /// Integral gain on (l_m, θ̃_m) of law (19) near the path, `[0, 1e6] 1/s²` (0: none).
     pub local_integral_per_s2: f64,
-    /// Bound of |u̇1| and |u̇2| of the strategy's commands (rad/s²; none if omitted): steering
-    /// moves ramp up and brake under it, and law (19) after them is rate-limited by it.
+    /// Bound of |u̇1| and |u̇2| of the strategy's commands, `(0, 1e6] rad/s²` (none if omitted):
+    /// steering moves ramp up and brake under it, and law (19) after them is rate-limited by it.
     pub accel_max_rad_s2: Option<f64>,
 }
 
@@ -332,17 +346,18 @@ pub enum ArmLawKind {
 pub struct ArmController {
     /// `orientation` or `no-orientation`.
     pub law: ArmLawKind,
-    /// Λ of (19), symmetric positive definite (1/s).
+    /// Λ of (19), each entry `[-1000, 1000] 1/s`, symmetric positive definite (checked with
+    /// law `orientation`).
     #[serde(default = "default_lambda")]
     pub lambda_per_s: [[f64; 2]; 2],
-    /// Λ of (22) for l_m (1/s), > 0.
+    /// Λ of (22) for l_m, `(0, 1000] 1/s`.
     #[serde(default = "default_lambda_l")]
     pub lambda_l_per_s: f64,
-    /// v2 of (22): speed along Π (m/s).
+    /// v2 of (22): speed along Π, `[-10, 10] m/s`.
     #[serde(default = "default_v2")]
     pub v2_m_s: f64,
     /// σ_min(K) below which the law is regularized (damped least squares) and a singular
-    /// passage is reported.
+    /// passage is reported, `[1e-9, 100]`.
     #[serde(default = "default_sigma")]
     pub singular_sigma_threshold: f64,
 }
