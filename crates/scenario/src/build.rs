@@ -535,7 +535,7 @@ impl Scenario {
             return Err(cx.invalid(
                 "simulation.control_period_s",
                 sim.control_period_s,
-                format!("exceeds the duration {} s", sim.duration_s),
+                format!("exceeds the duration {:?} s", sim.duration_s),
             ));
         }
         let periods = sim.duration_s / sim.control_period_s;
