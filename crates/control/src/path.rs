@@ -63,7 +63,11 @@ pub struct Projection {
 }
 
 /// A planar path parameterized by arc length.
-pub trait Path: std::fmt::Debug + Send + Sync {
+///
+/// `Any` lets a path behind `dyn Path` be compared by value with one of this crate's types
+/// (the strategy's entry table remembers the path it was computed for); a path type of
+/// another crate is never equal to any path for that purpose.
+pub trait Path: std::any::Any + std::fmt::Debug + Send + Sync {
     /// Length (m); infinite for an unbounded line.
     fn length_m(&self) -> f64;
     /// Whether s wraps around (the path's end meets its start with the same tangent).
@@ -92,6 +96,30 @@ pub trait Path: std::fmt::Debug + Send + Sync {
     /// Signed curvature c(s) (1/m).
     fn curvature_per_m(&self, s_m: f64) -> f64 {
         self.frame(s_m).curvature_per_m
+    }
+}
+
+/// A copy of a path of one of this crate's types, compared with `==` (the types' own
+/// equality, field by field); `None` from [`PathValue::of`] for a path type it does not know.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum PathValue {
+    Line(Line),
+    Circle(Circle),
+    Composite(Composite),
+}
+
+impl PathValue {
+    /// The value of `path`, if it is a [`Line`], [`Circle`] or [`Composite`].
+    pub(crate) fn of(path: &dyn Path) -> Option<Self> {
+        let any: &dyn std::any::Any = path;
+        if let Some(p) = any.downcast_ref::<Line>() {
+            Some(Self::Line(p.clone()))
+        } else if let Some(p) = any.downcast_ref::<Circle>() {
+            Some(Self::Circle(p.clone()))
+        } else {
+            any.downcast_ref::<Composite>()
+                .map(|p| Self::Composite(p.clone()))
+        }
     }
 }
 

@@ -1,19 +1,185 @@
-//! The no-orientation entry search: kernel-following orbits integrated on the ideal model,
-//! and the points of them from which s advances at speed for longest ([`follow_entries`]).
+//! The entry table: what the strategy steers to, computed once per arm, path and law
+//! ([`EntryTable`]); and the no-orientation entry search behind it: kernel-following orbits
+//! integrated on the ideal model, and the points of them from which s advances at speed for
+//! longest ([`follow_entries`]).
 
-use super::ON_PATH_L_M;
-use super::StrategyConfig;
-use super::phase::follow_command;
-use super::targets::{Target, on_path};
-use crate::arm::{ArmGeometry, measure_arm};
-use crate::path::Path;
+use super::targets::{Target, on_path, orientation_targets};
+use super::{ON_PATH_L_M, StrategyConfig, phase::follow_command};
+use crate::arm::{ArmGeometry, ArmLaw, measure_arm};
+use crate::error::ControlError;
+use crate::path::{Path, PathValue};
 use nalgebra::Vector2;
-use std::sync::{Arc, Mutex, OnceLock};
 
-/// Process-wide cache of entry tables (they depend only on geometry, path and law, and take
-/// a fraction of a second to integrate; sweeps build many controllers of one arm).
-pub(super) type EntryCache = Mutex<Vec<(String, Arc<Vec<Target>>)>>;
-pub(super) static ENTRY_CACHE: OnceLock<EntryCache> = OnceLock::new();
+/// The inputs an [`EntryTable`] is computed from: the arm geometry, the path, and without
+/// orientation v2 and the two [`StrategyConfig`] fields the orbits depend on
+/// (`follow_lambda_per_s`, `u_max_rad_s`). With orientation the targets depend on the
+/// geometry and the path alone.
+///
+/// Compared with `==`: the geometry and the path by their own equality, the three numbers bit
+/// for bit (`f64::to_bits`: v2 = −0.0 and 0.0 give different orbits, through v2's sign). A path
+/// of a type outside this crate (not a [`crate::Line`], [`crate::Circle`] or
+/// [`crate::Composite`]) cannot be compared: a key of one equals no key, not even itself.
+#[derive(Clone, Debug)]
+pub struct EntryKey {
+    geometry: ArmGeometry,
+    path: Option<PathValue>,
+    /// `None` with orientation.
+    following: Option<Following>,
+}
+
+/// The inputs of the no-orientation search besides geometry and path.
+#[derive(Clone, Copy, Debug)]
+struct Following {
+    v2_m_s: f64,
+    follow_lambda_per_s: f64,
+    u_max_rad_s: f64,
+}
+
+impl PartialEq for Following {
+    fn eq(&self, other: &Self) -> bool {
+        self.v2_m_s.to_bits() == other.v2_m_s.to_bits()
+            && self.follow_lambda_per_s.to_bits() == other.follow_lambda_per_s.to_bits()
+            && self.u_max_rad_s.to_bits() == other.u_max_rad_s.to_bits()
+    }
+}
+
+impl PartialEq for EntryKey {
+    fn eq(&self, other: &Self) -> bool {
+        self.geometry == other.geometry
+            && self.path.is_some()
+            && self.path == other.path
+            && self.following == other.following
+    }
+}
+
+impl EntryKey {
+    /// The key of the table for `geometry`, `path`, `law` and `config` (of which only the
+    /// fields above matter).
+    #[must_use]
+    pub fn new(
+        geometry: &ArmGeometry,
+        path: &dyn Path,
+        law: &ArmLaw,
+        config: &StrategyConfig,
+    ) -> Self {
+        Self {
+            geometry: geometry.clone(),
+            path: PathValue::of(path),
+            following: match *law {
+                ArmLaw::Orientation { .. } => None,
+                ArmLaw::NoOrientation { v2_m_s, .. } => Some(Following {
+                    v2_m_s,
+                    follow_lambda_per_s: config.follow_lambda_per_s,
+                    u_max_rad_s: config.u_max_rad_s,
+                }),
+            },
+        }
+    }
+}
+
+/// The configurations the strategy chooses from for one arm, path and law: with orientation
+/// the targets on the path with l_m = θ̃_m = 0, without it the entries of kernel-following
+/// orbits (a fraction of a second to integrate). A value, computed once by [`EntryTable::new`]
+/// and shared: [`crate::Strategy::new`] builds its own; code that builds many controllers of one
+/// arm and path (sweeps over gains, periods, noise, starts) builds one table, keeps it in an
+/// [`Arc`](std::sync::Arc) and passes a clone of it to [`crate::Strategy::with_entries`] for
+/// each, which checks that it [`fits`](EntryTable::fits). Only the inputs named in
+/// [`EntryKey`] must stay the same across the sweep; every other field of [`StrategyConfig`]
+/// may vary.
+///
+/// ```
+/// use dnmm_control::{ArmGeometry, ArmLaw, Circle, EntryTable, Strategy, StrategyConfig, Turn};
+/// use nalgebra::{Matrix2, Vector2};
+/// use std::sync::Arc;
+///
+/// let arm = ArmGeometry::new(vec![0.65, 0.65, 0.2], vec![1.0, 2.0])?;
+/// let path = Circle::new(Vector2::new(1.0, 0.6), 0.25, Turn::Right, 0.0)?;
+/// let law = ArmLaw::orientation(Matrix2::identity())?;
+/// let entries = Arc::new(EntryTable::new(&arm, &path, &law, &StrategyConfig::new(1e-3, 3.0))?);
+/// for steer_gain in [0.25, 0.5, 1.0] {
+///     let config = StrategyConfig { steer_gain, ..StrategyConfig::new(1e-3, 3.0) };
+///     let strategy = Strategy::with_entries(&arm, &path, &law, config, Arc::clone(&entries))?;
+///     assert_eq!(strategy.target_count(), entries.target_count());
+/// }
+/// # Ok::<(), dnmm_control::ControlError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct EntryTable {
+    key: EntryKey,
+    pub(super) targets: Vec<Target>,
+}
+
+impl EntryTable {
+    /// The targets (orientation) or entries (no orientation) for `geometry`, `path`, `law` and
+    /// the fields of `config` named in [`EntryKey`].
+    ///
+    /// # Errors
+    /// An arm that is not 3 links; without orientation, a `u_max_rad_s` or
+    /// `follow_lambda_per_s` that is not finite and positive; a path with no reachable
+    /// configuration to steer to.
+    pub fn new(
+        geometry: &ArmGeometry,
+        path: &dyn Path,
+        law: &ArmLaw,
+        config: &StrategyConfig,
+    ) -> Result<Self, ControlError> {
+        super::check_three_links(geometry)?;
+        let targets = match *law {
+            ArmLaw::Orientation { .. } => orientation_targets(geometry, path),
+            ArmLaw::NoOrientation { v2_m_s, .. } => {
+                for (field, v) in [
+                    ("arm.strategy.u_max_rad_s", config.u_max_rad_s),
+                    (
+                        "arm.strategy.follow_lambda_per_s",
+                        config.follow_lambda_per_s,
+                    ),
+                ] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(ControlError::invalid(field, v, "must be finite and > 0"));
+                    }
+                }
+                follow_entries(geometry, path, v2_m_s, config)
+            }
+        };
+        if targets.is_empty() {
+            return Err(ControlError::invalid(
+                "arm.path",
+                format!("{path:?}"),
+                "no configuration of the arm puts its end effector on this path (with the \
+                 path's orientation, or moving along it): nothing to steer to",
+            ));
+        }
+        Ok(Self {
+            key: EntryKey::new(geometry, path, law, config),
+            targets,
+        })
+    }
+
+    /// The inputs the table was computed from.
+    #[must_use]
+    pub fn key(&self) -> &EntryKey {
+        &self.key
+    }
+
+    /// Whether the table is the one [`EntryTable::new`] would compute for these inputs: its
+    /// key equals theirs.
+    #[must_use]
+    pub fn fits(
+        &self,
+        geometry: &ArmGeometry,
+        path: &dyn Path,
+        law: &ArmLaw,
+        config: &StrategyConfig,
+    ) -> bool {
+        self.key == EntryKey::new(geometry, path, law, config)
+    }
+
+    /// Number of targets (orientation) or entries (no orientation).
+    #[must_use]
+    pub fn target_count(&self) -> usize {
+        self.targets.len()
+    }
+}
 
 /// Orbit length and sampling of the entry search (s).
 const ORBIT_S: f64 = 120.0;
@@ -42,7 +208,7 @@ struct OrbitSample {
 
 /// Entries for the no-orientation mode: points of kernel-following orbits on the ideal model,
 /// each with how long s then advances at ≥ 95 % of v2 while staying on the path.
-pub(super) fn follow_entries(
+fn follow_entries(
     geometry: &ArmGeometry,
     path: &dyn Path,
     v2_m_s: f64,

@@ -18,11 +18,20 @@
 //!   off the path.
 //!
 //! Every command is bounded by the planning bound per input before the actuator limits scale it.
+//!
+//! The targets and entries depend only on the arm, the path, the law and (without orientation)
+//! v2 and two fields of the config: they are a value, an [`EntryTable`], computed once and
+//! shared through `Arc` by every strategy built for those inputs ([`Strategy::with_entries`]).
+//!
+//! Files: this one has the strategy, its config and the planning; `phase` the phases and their
+//! transitions; `targets` the configurations on the path (with orientation); `entries` the
+//! entry table and the no-orientation entry search.
 
 mod entries;
 mod phase;
 mod targets;
 
+pub use entries::{EntryKey, EntryTable};
 pub use phase::{ArmPhase, ArmPhaseKind, FollowState, SteerState};
 
 use crate::angle::wrap_to_pi;
@@ -30,11 +39,10 @@ use crate::arm::{ArmErrors, ArmGeometry, ArmJacobians, ArmLaw};
 use crate::error::ControlError;
 use crate::path::Path;
 use crate::steer::{Plan, Segment, Steering};
-use entries::{ENTRY_CACHE, follow_entries};
 use nalgebra::{Matrix2, Vector2};
 use phase::{After, follow_command, local_error};
-use std::sync::{Arc, Mutex};
-use targets::{Target, orientation_targets};
+use std::sync::Arc;
+use targets::Target;
 
 /// Tunable parameters of the strategy.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,11 +117,81 @@ pub struct Strategy {
     steering: Steering,
     /// v2 when following without orientation; `None` with orientation.
     v2_m_s: Option<f64>,
-    targets: Arc<Vec<Target>>,
+    entries: Arc<EntryTable>,
+}
+
+/// The steering plans are for 3 links.
+fn check_three_links(geometry: &ArmGeometry) -> Result<(), ControlError> {
+    if geometry.n_joints() != 3 {
+        return Err(ControlError::invalid(
+            "arm.strategy.kind",
+            "steer-then-follow",
+            format!(
+                "the steering plans are for 3 links; this arm has {} (use kind = \"paper\")",
+                geometry.n_joints()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The checks of [`Strategy::new`] before it computes its table: 3 links, and every field of
+/// `config` in its domain.
+fn check(geometry: &ArmGeometry, config: &StrategyConfig) -> Result<(), ControlError> {
+    check_three_links(geometry)?;
+    for (field, v) in [
+        ("arm.strategy.u_max_rad_s", config.u_max_rad_s),
+        ("simulation.control_period_s", config.period_s),
+        ("arm.strategy.steer_gain", config.steer_gain),
+        ("arm.strategy.tolerance_rad", config.tolerance_rad),
+        (
+            "arm.strategy.follow_lambda_per_s",
+            config.follow_lambda_per_s,
+        ),
+        ("arm.strategy.landing_l_m", config.landing_l_m),
+        ("arm.strategy.local_timeout_s", config.local_timeout_s),
+        ("arm.strategy.follow_replan_l_m", config.follow_replan_l_m),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(ControlError::invalid(field, v, "must be finite and > 0"));
+        }
+    }
+    for (field, v) in [
+        ("arm.strategy.replan_sigma", config.replan_sigma),
+        (
+            "arm.strategy.follow_integral_per_s2",
+            config.follow_integral_per_s2,
+        ),
+        (
+            "arm.strategy.local_integral_per_s2",
+            config.local_integral_per_s2,
+        ),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(ControlError::invalid(field, v, "must be finite and >= 0"));
+        }
+    }
+    if config.accel_max_rad_s2.is_nan() || config.accel_max_rad_s2 <= 0.0 {
+        return Err(ControlError::invalid(
+            "arm.strategy.accel_max_rad_s2",
+            config.accel_max_rad_s2,
+            "must be > 0 (omit it for no bound)",
+        ));
+    }
+    if config.steer_gain > 1.0 {
+        return Err(ControlError::invalid(
+            "arm.strategy.steer_gain",
+            config.steer_gain,
+            "must be in (0, 1] (1 removes a move's error in one control period)",
+        ));
+    }
+    Ok(())
 }
 
 impl Strategy {
-    /// The strategy for `law` on a 3-link arm.
+    /// The strategy for `law` on a 3-link arm, with its own [`EntryTable`] (to build many
+    /// strategies of one arm and path, compute the table once and use
+    /// [`Strategy::with_entries`]).
     ///
     /// # Errors
     /// An arm that is not 3 links, a bound or period that is not positive, or a path with no
@@ -124,62 +202,44 @@ impl Strategy {
         law: &ArmLaw,
         config: StrategyConfig,
     ) -> Result<Self, ControlError> {
-        if geometry.n_joints() != 3 {
+        check(geometry, &config)?;
+        let entries = Arc::new(EntryTable::new(geometry, path, law, &config)?);
+        Ok(Self::assemble(geometry, law, config, entries))
+    }
+
+    /// The strategy for `law` on a 3-link arm, choosing from a shared table computed for the
+    /// same inputs (see [`EntryTable`]): the same strategy as [`Strategy::new`] without
+    /// computing the table again.
+    ///
+    /// # Errors
+    /// Those of [`Strategy::new`] about the arm and `config`, and a table that does not
+    /// [`fit`](EntryTable::fits) these inputs.
+    pub fn with_entries(
+        geometry: &ArmGeometry,
+        path: &dyn Path,
+        law: &ArmLaw,
+        config: StrategyConfig,
+        entries: Arc<EntryTable>,
+    ) -> Result<Self, ControlError> {
+        check(geometry, &config)?;
+        if !entries.fits(geometry, path, law, &config) {
             return Err(ControlError::invalid(
-                "arm.strategy.kind",
-                "steer-then-follow",
-                format!(
-                    "the steering plans are for 3 links; this arm has {} (use kind = \"paper\")",
-                    geometry.n_joints()
-                ),
+                "entries",
+                format!("a table of {} targets", entries.target_count()),
+                "was computed for another arm geometry, path, law or strategy (v2, \
+                 follow_lambda_per_s, u_max_rad_s): build it with EntryTable::new for these",
             ));
         }
-        for (field, v) in [
-            ("arm.strategy.u_max_rad_s", config.u_max_rad_s),
-            ("simulation.control_period_s", config.period_s),
-            ("arm.strategy.steer_gain", config.steer_gain),
-            ("arm.strategy.tolerance_rad", config.tolerance_rad),
-            (
-                "arm.strategy.follow_lambda_per_s",
-                config.follow_lambda_per_s,
-            ),
-            ("arm.strategy.landing_l_m", config.landing_l_m),
-            ("arm.strategy.local_timeout_s", config.local_timeout_s),
-            ("arm.strategy.follow_replan_l_m", config.follow_replan_l_m),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ControlError::invalid(field, v, "must be finite and > 0"));
-            }
-        }
-        for (field, v) in [
-            ("arm.strategy.replan_sigma", config.replan_sigma),
-            (
-                "arm.strategy.follow_integral_per_s2",
-                config.follow_integral_per_s2,
-            ),
-            (
-                "arm.strategy.local_integral_per_s2",
-                config.local_integral_per_s2,
-            ),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ControlError::invalid(field, v, "must be finite and >= 0"));
-            }
-        }
-        if config.accel_max_rad_s2.is_nan() || config.accel_max_rad_s2 <= 0.0 {
-            return Err(ControlError::invalid(
-                "arm.strategy.accel_max_rad_s2",
-                config.accel_max_rad_s2,
-                "must be > 0 (omit it for no bound)",
-            ));
-        }
-        if config.steer_gain > 1.0 {
-            return Err(ControlError::invalid(
-                "arm.strategy.steer_gain",
-                config.steer_gain,
-                "must be in (0, 1] (1 removes a move's error in one control period)",
-            ));
-        }
+        Ok(Self::assemble(geometry, law, config, entries))
+    }
+
+    /// The strategy from checked inputs.
+    fn assemble(
+        geometry: &ArmGeometry,
+        law: &ArmLaw,
+        config: StrategyConfig,
+        entries: Arc<EntryTable>,
+    ) -> Self {
         let a = geometry.gear_ratios();
         let steering = Steering {
             a2: a[0],
@@ -187,47 +247,23 @@ impl Strategy {
             u_max_rad_s: config.u_max_rad_s,
             accel_max_rad_s2: config.accel_max_rad_s2,
         };
-        let (v2_m_s, targets) = match *law {
-            ArmLaw::Orientation { .. } => (None, Arc::new(orientation_targets(geometry, path))),
-            ArmLaw::NoOrientation { v2_m_s, .. } => {
-                let key = format!(
-                    "{:?} {:?} {path:?} {v2_m_s:?} {:?} {:?}",
-                    geometry.link_lengths_m(),
-                    a,
-                    config.follow_lambda_per_s,
-                    config.u_max_rad_s
-                );
-                let cache = ENTRY_CACHE.get_or_init(|| Mutex::new(Vec::new()));
-                let cached = cache
-                    .lock()
-                    .ok()
-                    .and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, t)| t.clone()));
-                let targets = if let Some(t) = cached {
-                    t
-                } else {
-                    let t = Arc::new(follow_entries(geometry, path, v2_m_s, &config));
-                    if let Ok(mut c) = cache.lock() {
-                        c.push((key, t.clone()));
-                    }
-                    t
-                };
-                (Some(v2_m_s), targets)
-            }
+        let v2_m_s = match *law {
+            ArmLaw::Orientation { .. } => None,
+            ArmLaw::NoOrientation { v2_m_s, .. } => Some(v2_m_s),
         };
-        if targets.is_empty() {
-            return Err(ControlError::invalid(
-                "arm.path",
-                format!("{path:?}"),
-                "no configuration of the arm puts its end effector on this path (with the \
-                 path's orientation, or moving along it): nothing to steer to",
-            ));
-        }
-        Ok(Self {
+        Self {
             config,
             steering,
             v2_m_s,
-            targets,
-        })
+            entries,
+        }
+    }
+
+    /// The table it chooses from: clone the `Arc` to build more strategies of the same arm,
+    /// path and law with [`Strategy::with_entries`].
+    #[must_use]
+    pub fn entries(&self) -> &Arc<EntryTable> {
+        &self.entries
     }
 
     /// The strategy's parameters.
@@ -239,7 +275,7 @@ impl Strategy {
     /// Number of targets (orientation) or entries (no orientation) it chooses from.
     #[must_use]
     pub fn target_count(&self) -> usize {
-        self.targets.len()
+        self.entries.target_count()
     }
 
     fn budget_s(&self, segment: &Segment, q: &[f64]) -> f64 {
@@ -279,6 +315,7 @@ impl Strategy {
     pub fn begin(&self, q: &[f64], t_s: f64) -> ArmPhase {
         let from = [q[0], q[1], q[2]];
         let best_merit = self
+            .entries
             .targets
             .iter()
             .map(|t| t.merit)
@@ -289,6 +326,7 @@ impl Strategy {
         };
         // At most MAX_CANDIDATES plans (about 3 µs each), spread over the good targets.
         let good: Vec<&Target> = self
+            .entries
             .targets
             .iter()
             .filter(|t| t.merit >= threshold)
