@@ -10,9 +10,12 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use dnmm_engine::{Criteria, RunOptions, Summary, SummarySink, TickSink};
-use dnmm_ideal::{IdealEngine, IdealMode};
+use dnmm_control::EntryTable;
+use dnmm_engine::{Criteria, Summary, SummarySink, TickSink};
+use dnmm_scenario::Engines;
+use dnmm_sim::Session;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The gear ratios of the physical robot's default geometry, the built-in bounded scenarios'
 /// own choice.
@@ -20,23 +23,22 @@ const PHYSICAL_RATIOS: &str = "arm.gear_ratios=\"geometry\"";
 /// The paper scenario's ratios, a case the strategy must handle as well.
 const PAPER_RATIOS: &str = "arm.gear_ratios=[1.0, 2.0]";
 
-/// Seeded uniform draws in [−π, π) (SplitMix64).
+/// Seeded uniform draws in [−π, π).
 fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut state = seed;
-    let mut next = || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        -PI + 2.0 * PI * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut rng = dnmm_sim::SplitMix64::new(seed);
+    let mut next = || -PI + 2.0 * PI * rng.unit();
     (0..count).map(|_| [next(), next(), next()]).collect()
 }
 
-/// Runs one start on the ideal engine and says whether it meets the acceptance bounds.
-fn judge(scenario: &str, overrides: &[String], q0: [f64; 3], continuous: bool) -> (bool, Summary) {
-    let (name, text) = dnmm_scenario::builtin(scenario).unwrap();
+/// Runs one start on the ideal engine and says whether it meets the acceptance bounds;
+/// `tables` carries the strategy's entry tables from one start to the next.
+fn judge(
+    scenario: &str,
+    overrides: &[String],
+    q0: [f64; 3],
+    continuous: bool,
+    tables: &mut Vec<Arc<EntryTable>>,
+) -> (bool, Summary) {
     let mut all = overrides.to_vec();
     all.push(format!(
         "arm.initial_joints_rad=[{:?}, {:?}, {:?}]",
@@ -47,39 +49,20 @@ fn judge(scenario: &str, overrides: &[String], q0: [f64; 3], continuous: bool) -
         all.push("ideal.rtol=1e-8".into());
         all.push("ideal.atol=1e-10".into());
     }
-    let s = dnmm_scenario::load_str(&name, text, &all).unwrap();
-    let built = s.build(&name, dnmm_scenario::Engines::Ideal).unwrap();
+    let (name, s) = dnmm_sim::load_scenario(Some(scenario), &all).unwrap();
+    let v2_m_s = s.arm.controller.v2_m_s;
+    let mut session = Session::new_sharing(&name, s, Engines::Ideal, tables).unwrap();
+    if let Some(t) = session.entry_table()
+        && !tables.iter().any(|k| Arc::ptr_eq(k, &t))
+    {
+        tables.push(t);
+    }
     let with_orientation = matches!(
-        built.controller.arm_law(),
+        session.built().controller.arm_law(),
         dnmm_control::ArmLaw::Orientation { .. }
     );
-    let mode = if continuous {
-        IdealMode::Continuous {
-            rtol: 1e-8,
-            atol: 1e-10,
-        }
-    } else {
-        IdealMode::Sampled { substeps: 1 }
-    };
-    let mut engine = IdealEngine::new(
-        built.controller.arm().clone(),
-        built.initial_pose,
-        &built.initial_joints_rad,
-        mode,
-    )
-    .unwrap();
     let mut sink = SummarySink::new(vec![Criteria::ideal(with_orientation)]);
-    let options = RunOptions {
-        duration_s: s.simulation.duration_s,
-        control_period_s: s.simulation.control_period_s,
-    };
-    let report = dnmm_engine::run(
-        &mut [&mut engine],
-        &built.controller,
-        &options,
-        &mut sink as &mut dyn TickSink,
-    )
-    .unwrap();
+    let report = session.run(&mut sink as &mut dyn TickSink).unwrap();
     let summary = sink.summaries().remove(0);
     let r = &report.engines[0];
     let bounded = r.peak_u_rad_s.iter().all(|u| *u <= 3.0 + 1e-9);
@@ -87,7 +70,7 @@ fn judge(scenario: &str, overrides: &[String], q0: [f64; 3], continuous: bool) -
     let moving = with_orientation
         || summary
             .arm_mean_s_rate_m_s
-            .is_some_and(|v| v >= 0.8 * s.arm.controller.v2_m_s);
+            .is_some_and(|v| v >= 0.8 * v2_m_s);
     (r.stop.is_none() && bounded && on_time && moving, summary)
 }
 
@@ -99,8 +82,9 @@ fn acceptance(
     continuous: bool,
 ) -> (f64, Vec<String>) {
     let mut failures = Vec::new();
+    let mut tables = Vec::new();
     for (k, q0) in starts.iter().enumerate() {
-        let (ok, s) = judge(scenario, overrides, *q0, continuous);
+        let (ok, s) = judge(scenario, overrides, *q0, continuous, &mut tables);
         if !ok {
             failures.push(format!(
                 "start {k} {q0:?}: converged since {:?} s, final l_m {:.2e} m, θ̃_m {:.2e} rad, mean ṡ {:?} m/s",
@@ -127,7 +111,7 @@ fn the_strategy_converges_from_the_paper_start_and_from_random_starts() {
     for scenario in ["bounded-orientation", "bounded-no-orientation"] {
         for ratios in [PAPER_RATIOS, PHYSICAL_RATIOS] {
             let overrides = vec![durations(scenario), ratios.to_owned()];
-            let (ok, s) = judge(scenario, &overrides, paper_start, false);
+            let (ok, s) = judge(scenario, &overrides, paper_start, false, &mut Vec::new());
             assert!(ok, "{scenario} {ratios:?}, paper start: {s:?}");
             let (share, failures) = acceptance(scenario, &overrides, &random, false);
             eprintln!(

@@ -94,6 +94,50 @@ impl ControlOutput {
 /// Default σ_min(K) below which the arm law switches to damped least squares.
 pub const DEFAULT_SIGMA_THRESHOLD: f64 = 1e-3;
 
+/// What a control law sees at one tick: the sensors, and the Frenet errors and Jacobians the
+/// controller measured from them.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Platform pose and joint angles.
+    pub sensors: &'a Sensors,
+    /// The platform's Frenet errors (l, θ̃, s, curvature).
+    pub platform: &'a PlatformErrors,
+    /// The arm's Frenet errors (l_m, θ̃_m, s_m).
+    pub arm: &'a ArmErrors,
+    /// The arm's Frenet Jacobians: K_l, K_s and the end effector.
+    pub arm_jacobians: &'a ArmJacobians,
+}
+
+/// A platform law: (v, ω) from what the controller measured. The paper's law (11),
+/// [`SamsonLaw`], is one; a researcher's own plugs into [`Controller::with_platform_policy`].
+/// The actuator limits apply after it, as to the built-in law.
+pub trait PlatformPolicy: std::fmt::Debug + Send + Sync {
+    /// The platform command for this tick.
+    fn platform_command(&self, obs: &Observation<'_>) -> PlatformVelocity;
+}
+
+/// An arm law: (u1, u2) from what the controller measured. The paper's laws (19) and
+/// (21)–(22), [`ArmLaw`], are ones; a researcher's own plugs into
+/// [`Controller::with_arm_policy`]. The actuator limits apply after it.
+pub trait ArmPolicy: std::fmt::Debug + Send + Sync {
+    /// The arm command for this tick.
+    fn arm_command(&self, obs: &Observation<'_>) -> ArmInput;
+}
+
+impl PlatformPolicy for SamsonLaw {
+    fn platform_command(&self, obs: &Observation<'_>) -> PlatformVelocity {
+        self.command(obs.platform)
+    }
+}
+
+impl ArmPolicy for ArmLaw {
+    /// The law's input, damped below [`DEFAULT_SIGMA_THRESHOLD`].
+    fn arm_command(&self, obs: &Observation<'_>) -> ArmInput {
+        self.input(obs.arm_jacobians, obs.arm, DEFAULT_SIGMA_THRESHOLD)
+            .0
+    }
+}
+
 /// Platform and arm laws with their paths, the arm's geometry and the actuator limits.
 #[derive(Debug)]
 pub struct Controller {
@@ -105,6 +149,8 @@ pub struct Controller {
     sigma_threshold: f64,
     limits: ActuatorLimits,
     strategy: Option<Strategy>,
+    platform_policy: Option<Box<dyn PlatformPolicy>>,
+    arm_policy: Option<Box<dyn ArmPolicy>>,
 }
 
 impl Controller {
@@ -137,7 +183,27 @@ impl Controller {
             sigma_threshold,
             limits,
             strategy: None,
+            platform_policy: None,
+            arm_policy: None,
         })
+    }
+
+    /// The controller with `policy` in place of the platform law; measurement, limits and
+    /// logging stay the controller's.
+    #[must_use]
+    pub fn with_platform_policy(mut self, policy: Box<dyn PlatformPolicy>) -> Self {
+        self.platform_policy = Some(policy);
+        self
+    }
+
+    /// The controller with `policy` in place of the arm law and its strategy; measurement,
+    /// limits and logging stay the controller's (det K and σ_min are still those of the
+    /// scenario's law, for comparison).
+    #[must_use]
+    pub fn with_arm_policy(mut self, policy: Box<dyn ArmPolicy>) -> Self {
+        self.arm_policy = Some(policy);
+        self.strategy = None;
+        self
     }
 
     /// The controller with a bounded-input arm strategy around the arm law.
@@ -233,8 +299,17 @@ impl Controller {
             &sensors.platform,
             state.platform_s_m,
         );
-        let requested_platform = self.platform_law.command(&platform);
         let (arm, jac) = self.measure(&sensors.joints_rad, state);
+        let obs = Observation {
+            sensors,
+            platform: &platform,
+            arm: &arm,
+            arm_jacobians: &jac,
+        };
+        let requested_platform = match &self.platform_policy {
+            Some(policy) => policy.platform_command(&obs),
+            None => self.platform_law.command(&platform),
+        };
         // Law (19) near the path carries the strategy's integral action.
         let law_errors = match (&self.strategy, &state.arm_phase, &self.arm_law) {
             (
@@ -245,6 +320,9 @@ impl Controller {
             _ => arm,
         };
         let (mut requested_arm, sol) = self.arm_law.input(&jac, &law_errors, self.sigma_threshold);
+        if let Some(policy) = &self.arm_policy {
+            requested_arm = policy.arm_command(&obs);
+        }
         if let Some(strategy) = &self.strategy {
             let u = match &state.arm_phase {
                 ArmPhase::Steer(steer) => Some(strategy.steer_command(

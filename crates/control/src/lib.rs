@@ -22,7 +22,10 @@ pub mod steer;
 pub mod strategy;
 
 pub use arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, ArmMount, LinkSums};
-pub use controller::{Command, ControlOutput, Controller, ControllerState, Sensors};
+pub use controller::{
+    ArmPolicy, Command, ControlOutput, Controller, ControllerState, Observation, PlatformPolicy,
+    Sensors,
+};
 pub use error::ControlError;
 pub use limits::ActuatorLimits;
 pub use path::{Circle, Composite, Line, Path, PathFrame, Projection, SegmentSpec, Turn};

@@ -90,9 +90,9 @@ impl<W: Write> TickSink for CsvSink<W> {
         let n = engines.first().map_or(0, |e| e.n_joints);
         self.extra.clear();
         for e in engines {
-            for name in &e.diagnostic_names {
-                if !self.extra.contains(name) {
-                    self.extra.push(name.clone());
+            for d in &e.diagnostics {
+                if !self.extra.contains(&d.name) {
+                    self.extra.push(d.name.clone());
                 }
             }
         }
@@ -101,7 +101,7 @@ impl<W: Write> TickSink for CsvSink<W> {
             .map(|e| {
                 self.extra
                     .iter()
-                    .map(|c| e.diagnostic_names.iter().position(|d| d == c))
+                    .map(|c| e.diagnostics.iter().position(|d| d.name == *c))
                     .collect()
             })
             .collect();

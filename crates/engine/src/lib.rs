@@ -92,10 +92,74 @@ impl Default for Pose3 {
     }
 }
 
+/// Which engine a run lane is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EngineKind {
+    /// The paper's kinematic equations.
+    Ideal,
+    /// The Rapier robot.
+    Physical,
+}
+
+impl EngineKind {
+    /// The name in the CSV `engine` column and the viewer's entity paths.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Ideal => "ideal",
+            Self::Physical => "physical",
+        }
+    }
+}
+
+impl std::fmt::Display for EngineKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What a diagnostic value measures (its unit follows).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum DiagnosticKind {
+    /// An angle of the chassis (rad).
+    Attitude,
+    /// A sideways or tangential slip speed at a contact (m/s).
+    Slip,
+    /// A contact's normal force (N).
+    Force,
+    /// A gear's measured rate minus the rate its ratio predicts (rad/s).
+    RatioError,
+}
+
+/// One diagnostic column of an engine.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// Column name (snake case, with its subject: `wheel_left_slip`).
+    pub name: String,
+    /// What it measures.
+    pub kind: DiagnosticKind,
+}
+
+impl Diagnostic {
+    /// A diagnostic column.
+    #[must_use]
+    pub fn new(name: impl Into<String>, kind: DiagnosticKind) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+        }
+    }
+}
+
 /// A plant the controller can drive: the ideal model or the physical scene.
 pub trait Engine {
+    /// Which engine this is.
+    fn kind(&self) -> EngineKind;
     /// Short name, used as the CSV `engine` column (`ideal`, `physical`).
-    fn name(&self) -> &str;
+    fn name(&self) -> &str {
+        self.kind().as_str()
+    }
     /// Number of arm joints n.
     fn n_joints(&self) -> usize;
     /// Simulation time (s).
@@ -126,11 +190,11 @@ pub trait Engine {
         self.actuate(command);
         self.step(dt_s)
     }
-    /// Names of extra diagnostic values (appended to the CSV after the contract's columns).
-    fn diagnostic_names(&self) -> Vec<String> {
+    /// Extra diagnostic values (appended to the CSV after the contract's columns).
+    fn diagnostic_columns(&self) -> Vec<Diagnostic> {
         Vec::new()
     }
-    /// Current diagnostic values, in the order of [`Engine::diagnostic_names`].
+    /// Current diagnostic values, in the order of [`Engine::diagnostic_columns`].
     fn diagnostics(&self, out: &mut Vec<f64>) {
         out.clear();
     }
@@ -149,6 +213,8 @@ pub trait Engine {
 pub struct Tick<'a> {
     /// Engine name.
     pub engine: &'a str,
+    /// Which engine.
+    pub kind: EngineKind,
     /// Index of the engine in the run (0-based).
     pub engine_index: usize,
     /// Tick number (0 at t = 0).
@@ -170,10 +236,12 @@ pub struct Tick<'a> {
 pub struct EngineInfo {
     /// Engine name.
     pub name: String,
+    /// Which engine.
+    pub kind: EngineKind,
     /// Number of joints.
     pub n_joints: usize,
-    /// Diagnostic column names.
-    pub diagnostic_names: Vec<String>,
+    /// Diagnostic columns.
+    pub diagnostics: Vec<Diagnostic>,
     /// What it can draw.
     pub visual_bodies: Vec<VisualBody>,
 }

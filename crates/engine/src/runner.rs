@@ -259,8 +259,9 @@ pub fn run(
         .iter()
         .map(|e| EngineInfo {
             name: e.name().to_owned(),
+            kind: e.kind(),
             n_joints: e.n_joints(),
-            diagnostic_names: e.diagnostic_names(),
+            diagnostics: e.diagnostic_columns(),
             visual_bodies: if sink_wants_poses {
                 e.visual_bodies()
             } else {
@@ -322,6 +323,7 @@ fn drive(
             }
             sink.record(&Tick {
                 engine: lane.engine.name(),
+                kind: lane.engine.kind(),
                 engine_index: index,
                 index: k,
                 t_s,

@@ -3,7 +3,7 @@
 //! fast the arm then moved along its path, and the worst contact slip the physical engine
 //! reported. Sweeps, reports and the closed-loop tests read the same numbers.
 
-use crate::{EngineInfo, SinkError, Tick, TickSink};
+use crate::{DiagnosticKind, EngineInfo, SinkError, Tick, TickSink};
 
 /// Tolerances that define "converged": every error below its bound from some time to the end.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,10 +116,10 @@ impl TickSink for SummarySink {
                     ..Summary::default()
                 },
                 slip_columns: e
-                    .diagnostic_names
+                    .diagnostics
                     .iter()
                     .enumerate()
-                    .filter(|(_, n)| n.contains("slip"))
+                    .filter(|(_, d)| d.kind == DiagnosticKind::Slip)
                     .map(|(i, _)| i)
                     .collect(),
                 arm_since: None,

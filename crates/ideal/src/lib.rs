@@ -14,7 +14,7 @@
 mod integrate;
 
 use dnmm_control::{ArmGeometry, ArmMount, Command, PlatformPose, Sensors};
-use dnmm_engine::{Engine, EngineError, Pose3, Shape, VisualBody};
+use dnmm_engine::{Engine, EngineError, EngineKind, Pose3, Shape, VisualBody};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 /// How the ideal engine integrates.
@@ -317,8 +317,8 @@ impl Engine for IdealEngine {
         }
     }
 
-    fn name(&self) -> &str {
-        "ideal"
+    fn kind(&self) -> EngineKind {
+        EngineKind::Ideal
     }
     fn n_joints(&self) -> usize {
         self.arm.n_joints()

@@ -31,8 +31,9 @@
 //!
 //! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
 
+use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{from_rapier_pose, to_rapier};
-use crate::parts::{ContactReading, Servo, contact_reading};
+use crate::servo::Servo;
 use dnmm_mechanism::{ArmSpec, Robot};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -735,12 +736,12 @@ impl Arm {
     /// (rad/s). Takes effect at once (the motors' target rates are rewritten); the integral
     /// action advances in [`Arm::step_servos`].
     pub fn drive(&mut self, world: &mut PhysicsWorld, u1_rad_s: f64, u2_rad_s: f64) {
-        crate::parts::command_servos(&mut self.servos, world, &[u1_rad_s, u2_rad_s]);
+        crate::servo::command_servos(&mut self.servos, world, &[u1_rad_s, u2_rad_s]);
     }
 
     /// One servo update of both arm drives; call before every physics step.
     pub fn step_servos(&mut self, world: &mut PhysicsWorld) {
-        crate::parts::step_servos(&mut self.servos, world);
+        crate::servo::step_servos(&mut self.servos, world);
     }
 
     /// Joint angles θ_1..θ_n (rad), unwrapped against the previous reading.

@@ -6,7 +6,7 @@
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
 use crate::engine::{ASSEMBLY_STEPS, chassis_from_k0};
-use crate::parts::new_world;
+use crate::world::new_world;
 use dnmm_control::{ArmGeometry, ArmInput};
 use dnmm_mechanism::{ArmSpec, Mount, PhysicalSpec, Robot, SolverSettings};
 use rapier3d::prelude::*;

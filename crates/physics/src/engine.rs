@@ -7,10 +7,12 @@
 
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
-use crate::parts::new_world;
 use crate::platform::Platform;
+use crate::world::new_world;
 use dnmm_control::{Command, PlatformPose, Sensors};
-use dnmm_engine::{Engine, EngineError, Pose3, Shape, VisualBody};
+use dnmm_engine::{
+    Diagnostic, DiagnosticKind, Engine, EngineError, EngineKind, Pose3, Shape, VisualBody,
+};
 use dnmm_mechanism::{Mount, Robot};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -32,7 +34,7 @@ pub struct PhysicalEngine {
     sensors: Sensors,
     u2_rad_s: f64,
     last_joint_rates: Vec<f64>,
-    diagnostic_names: Vec<String>,
+    diagnostic_columns: Vec<Diagnostic>,
     /// What is drawn: body, offset in the body, and the visual's description.
     visuals: Vec<(RigidBodyHandle, Pose, VisualBody)>,
     /// Where Rapier's origin lies in the world (m): see [`RECENTER_M`].
@@ -126,21 +128,37 @@ impl PhysicalEngine {
         for (_, body) in bodies.iter_mut() {
             body.recompute_mass_properties_from_colliders(colliders);
         }
-        let mut diagnostic_names = vec![
-            "roll".to_owned(),
-            "pitch".to_owned(),
-            "lateral_slip".to_owned(),
+        let mut diagnostic_columns = vec![
+            Diagnostic::new("roll", DiagnosticKind::Attitude),
+            Diagnostic::new("pitch", DiagnosticKind::Attitude),
+            Diagnostic::new("lateral_slip", DiagnosticKind::Slip),
         ];
         for side in ["left", "right"] {
-            diagnostic_names.push(format!("wheel_{side}_force"));
-            diagnostic_names.push(format!("wheel_{side}_slip"));
+            diagnostic_columns.push(Diagnostic::new(
+                format!("wheel_{side}_force"),
+                DiagnosticKind::Force,
+            ));
+            diagnostic_columns.push(Diagnostic::new(
+                format!("wheel_{side}_slip"),
+                DiagnosticKind::Slip,
+            ));
         }
         for c in &arm.contacts {
-            diagnostic_names.push(format!("{}_force", snake(&c.name)));
-            diagnostic_names.push(format!("{}_slip", snake(&c.name)));
+            let name = snake(&c.name);
+            diagnostic_columns.push(Diagnostic::new(
+                format!("{name}_force"),
+                DiagnosticKind::Force,
+            ));
+            diagnostic_columns.push(Diagnostic::new(
+                format!("{name}_slip"),
+                DiagnosticKind::Slip,
+            ));
         }
         for g in 0..arm.gear_ratios.len() {
-            diagnostic_names.push(format!("gear{}_ratio_error", g + 1));
+            diagnostic_columns.push(Diagnostic::new(
+                format!("gear{}_ratio_error", g + 1),
+                DiagnosticKind::RatioError,
+            ));
         }
         let n = joints_rad.len();
         // After assembly: what the sensors read now is the state at t = 0.
@@ -163,7 +181,7 @@ impl PhysicalEngine {
             sensors,
             u2_rad_s: 0.0,
             last_joint_rates: vec![0.0; n],
-            diagnostic_names,
+            diagnostic_columns,
             visuals: Vec::new(),
             origin_m: [0.0; 2],
         };
@@ -415,8 +433,8 @@ impl PhysicalEngine {
 }
 
 impl Engine for PhysicalEngine {
-    fn name(&self) -> &str {
-        "physical"
+    fn kind(&self) -> EngineKind {
+        EngineKind::Physical
     }
     fn n_joints(&self) -> usize {
         self.arm.links.len()
@@ -452,8 +470,8 @@ impl Engine for PhysicalEngine {
         }
         Ok(())
     }
-    fn diagnostic_names(&self) -> Vec<String> {
-        self.diagnostic_names.clone()
+    fn diagnostic_columns(&self) -> Vec<Diagnostic> {
+        self.diagnostic_columns.clone()
     }
     fn visual_bodies(&self) -> Vec<VisualBody> {
         self.visuals.iter().map(|(_, _, v)| v.clone()).collect()

@@ -9,11 +9,14 @@
 
 pub mod arm;
 pub mod arm_rig;
+pub mod contact;
 pub mod convert;
 pub mod engine;
-pub mod parts;
+pub mod inventory;
 pub mod platform;
 pub mod rig;
+pub mod servo;
+pub mod world;
 
 pub use rapier3d;
 

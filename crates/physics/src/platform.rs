@@ -6,7 +6,8 @@
 //! contact, which Rapier resolves exactly (a cylinder's rim would be an edge contact). The
 //! casters sit on spherical joints (ball transfer units) and roll in any direction.
 
-use crate::parts::{ContactReading, Servo, contact_reading};
+use crate::contact::{ContactReading, contact_reading};
+use crate::servo::Servo;
 use dnmm_mechanism::PlatformSpec;
 use nalgebra::Vector3;
 use rapier3d::prelude::*;
@@ -182,12 +183,12 @@ impl Platform {
             (v_m_s - omega_rad_s * half_b) / r,
             (v_m_s + omega_rad_s * half_b) / r,
         ];
-        crate::parts::command_servos(&mut self.servos, world, &rates);
+        crate::servo::command_servos(&mut self.servos, world, &rates);
     }
 
     /// One servo update of both wheel drives; call before every physics step.
     pub fn step_servos(&mut self, world: &mut PhysicsWorld) {
-        crate::parts::step_servos(&mut self.servos, world);
+        crate::servo::step_servos(&mut self.servos, world);
     }
 
     /// Pose of M: (x, y, heading θ) with θ unwrapped near `previous_theta_rad`.

@@ -7,7 +7,8 @@
 //! Rolling predicts, with φ the carrier angle:
 //! ω_sin = −ω_in (r_in/r_out) sin φ, ω_cos = −ω_in (r_in/r_out) cos φ.
 
-use crate::parts::{ContactReading, contact_reading, new_world, relative_spin};
+use crate::contact::{ContactReading, contact_reading, relative_spin};
+use crate::world::new_world;
 use dnmm_mechanism::SolverSettings;
 use rapier3d::prelude::*;
 

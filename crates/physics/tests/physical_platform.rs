@@ -10,8 +10,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use dnmm_mechanism::{PlatformSpec, SolverSettings};
-use dnmm_physics::parts::new_world;
 use dnmm_physics::platform::Platform;
+use dnmm_physics::world::new_world;
 
 /// Algebraic (Kåsa) circle fit: (centre x, centre y, radius).
 fn fit_circle(points: &[[f64; 2]]) -> (f64, f64, f64) {

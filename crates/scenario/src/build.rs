@@ -9,6 +9,7 @@ use crate::error::ScenarioError;
 use crate::types::{
     ArmLawKind, ArmStrategyKind, Direction, GearRatios, PathSpec, Scenario, SegmentToml,
 };
+use dnmm_control::EntryTable;
 use dnmm_control::{
     ActuatorLimits, ArmGeometry, ArmLaw, ArmMount, Circle, Composite, ControlError, Controller,
     Line, Path, PlatformPose, SamsonLaw, SegmentSpec, Strategy, StrategyConfig, Turn,
@@ -17,6 +18,7 @@ use dnmm_mechanism::Robot;
 use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::PI;
 use std::fmt;
+use std::sync::Arc;
 
 /// Where a number must lie: `[lo, hi]`, or `(lo, hi]` when `lo` itself is excluded, in `unit`.
 /// It prints as the schema's doc comments write it, e.g. `(0, 100] m/s`; NaN is never inside.
@@ -558,6 +560,22 @@ impl Scenario {
     /// The first field outside its range (in the file's order), else the first that fails a
     /// check involving other fields, or an initial point outside a Frenet region.
     pub fn build(&self, file: &str, engines: Engines) -> Result<Built, ScenarioError> {
+        self.build_sharing(file, engines, &[])
+    }
+
+    /// [`Scenario::build`], reusing a strategy entry table of `shared` when one fits (a sweep
+    /// builds many controllers of one arm and path: computing the table takes a fraction of a
+    /// second each time). The built controller's own table is
+    /// `built.controller.strategy().map(|s| s.entries())`.
+    ///
+    /// # Errors
+    /// As [`Scenario::build`].
+    pub fn build_sharing(
+        &self,
+        file: &str,
+        engines: Engines,
+        shared: &[Arc<EntryTable>],
+    ) -> Result<Built, ScenarioError> {
         for (field, bounded) in ranges(self) {
             match bounded {
                 Bounded::Real(v, range) => range.check(file, &field, v)?,
@@ -704,8 +722,12 @@ impl Scenario {
                 local_integral_per_s2: st.local_integral_per_s2,
                 accel_max_rad_s2: st.accel_max_rad_s2.unwrap_or(f64::INFINITY),
             };
-            let strategy = Strategy::new(controller.arm(), controller.arm_path(), &law, config)
-                .map_err(|e| cx.control_error("", e))?;
+            let (arm, path) = (controller.arm(), controller.arm_path());
+            let strategy = match shared.iter().find(|t| t.fits(arm, path, &law, &config)) {
+                Some(table) => Strategy::with_entries(arm, path, &law, config, Arc::clone(table)),
+                None => Strategy::new(arm, path, &law, config),
+            }
+            .map_err(|e| cx.control_error("", e))?;
             controller.with_strategy(strategy)
         } else {
             controller

@@ -8,7 +8,7 @@
 //! where the stream goes (the binary decides: file, viewer, web viewer).
 
 use dnmm_control::ArmMount;
-use dnmm_engine::{EngineInfo, Pose3, Shape, SinkError, Tick, TickSink};
+use dnmm_engine::{EngineInfo, EngineKind, Pose3, Shape, SinkError, Tick, TickSink};
 use rerun::RecordingStream;
 use rerun::log::LogMsg;
 
@@ -46,10 +46,10 @@ pub struct RerunSink {
     lost: Option<String>,
 }
 
-fn color_of(engine: &str, alpha: u8) -> [u8; 4] {
+fn color_of(engine: EngineKind, alpha: u8) -> [u8; 4] {
     match engine {
-        "ideal" => [120, 170, 255, alpha],
-        _ => [255, 150, 60, alpha],
+        EngineKind::Ideal => [120, 170, 255, alpha],
+        EngineKind::Physical => [255, 150, 60, alpha],
     }
 }
 
@@ -171,8 +171,8 @@ impl RerunSink {
             )
             .map_err(err)?;
         for e in &self.engines {
-            let alpha = if e.name == "ideal" { 90 } else { 255 };
-            let color = color_of(&e.name, alpha);
+            let alpha = if e.kind == EngineKind::Ideal { 90 } else { 255 };
+            let color = color_of(e.kind, alpha);
             let arm: Vec<[f32; 3]> = self
                 .scene
                 .arm_path_m
@@ -311,8 +311,8 @@ impl TickSink for RerunSink {
             scalar(group, name, v).map_err(err)?;
         }
         if let Some(info) = self.engines.get(tick.engine_index) {
-            for (name, v) in info.diagnostic_names.iter().zip(tick.diagnostics) {
-                scalar("diagnostics", name, *v).map_err(err)?;
+            for (d, v) in info.diagnostics.iter().zip(tick.diagnostics) {
+                scalar("diagnostics", &d.name, *v).map_err(err)?;
             }
             for (v, pose) in info.visual_bodies.iter().zip(tick.poses) {
                 rec.log(format!("{WORLD}/{e}/{}", v.path), &transform(pose))
@@ -335,7 +335,7 @@ impl TickSink for RerunSink {
                     rec.log(
                         format!("{WORLD}/{e}/{name}"),
                         &rerun::LineStrips3D::new([trail[k].clone()])
-                            .with_colors([color_of(e, 200)])
+                            .with_colors([color_of(tick.kind, 200)])
                             .with_radii([0.006]),
                     )
                     .map_err(err)?;

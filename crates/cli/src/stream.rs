@@ -5,7 +5,8 @@
 //! until interrupted).
 //! A stream that would silently drop data is never opened.
 
-use crate::cli::{Failure, RunArgs, input};
+use crate::args::RunArgs;
+use crate::exit::{Failure, input};
 use dnmm_scenario::{Built, Scenario};
 use dnmm_viz::{RerunSink, SceneInfo};
 use std::net::{SocketAddr, TcpStream, ToSocketAddrs};

@@ -3,15 +3,19 @@
 //! that fails (bad override, divergence, even a panic) is a row with its reason, never a crash
 //! of the sweep; rows are written in run order and flushed as they complete.
 
-use crate::cli::{EngineChoice, Failure, Prepared, ScenarioArgs, input, load_scenario, runtime};
+use crate::args::{EngineChoice, ScenarioArgs};
+use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
-use dnmm_engine::{Criteria, EngineReport, RunOptions, Summary, SummarySink, TickSink};
+use dnmm_control::EntryTable;
+use dnmm_engine::{Criteria, EngineReport, Summary, SummarySink, TickSink};
+use dnmm_sim::SplitMix64;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
 
 /// Arguments of `dnmm sweep`.
 #[derive(Debug, Clone, clap::Args)]
@@ -124,29 +128,12 @@ fn parse_axis(arg: &str, random: bool) -> Result<Axis, Failure> {
     })
 }
 
-/// SplitMix64: a small, well-mixed generator, enough for drawing sweep parameters.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Every run's overrides (key, value), in run order.
 fn plan(axes: &[Axis], draws: Option<u64>, seed: u64) -> Vec<Vec<(String, String)>> {
     match draws {
         Some(n) => (0..n)
             .map(|k| {
-                let mut rng = SplitMix(seed ^ k.wrapping_mul(0xA24B_AED4_963E_E407));
+                let mut rng = SplitMix64::new(seed ^ k.wrapping_mul(0xA24B_AED4_963E_E407));
                 axes.iter()
                     .map(|a| {
                         let v = match &a.values {
@@ -193,34 +180,44 @@ struct Outcome {
     v2_m_s: f64,
 }
 
-fn simulate(base: &ScenarioArgs, choice: EngineChoice) -> Result<Vec<Outcome>, String> {
+/// The strategy entry tables the sweep's runs have built, shared by later runs of the same arm
+/// and path (each takes a fraction of a second to compute).
+type Tables = Mutex<Vec<Arc<EntryTable>>>;
+
+fn simulate(
+    base: &ScenarioArgs,
+    choice: EngineChoice,
+    tables: &Tables,
+) -> Result<Vec<Outcome>, String> {
     let failure = |f: Failure| format!("{:#}", f.error);
-    let (name, scenario) = load_scenario(base).map_err(failure)?;
-    let mut prepared = Prepared::new(&name, &scenario, choice, base, true).map_err(failure)?;
-    let (with_orientation, v2_m_s) = match prepared.built.controller.arm_law() {
+    let (name, scenario) = base.load().map_err(failure)?;
+    let known: Vec<Arc<EntryTable>> = tables.lock().map(|t| t.clone()).unwrap_or_default();
+    let mut session = base
+        .session_of(&name, scenario, choice.engines(), &known)
+        .map_err(failure)?;
+    if let (Some(table), Ok(mut shared)) = (session.entry_table(), tables.lock())
+        && !shared.iter().any(|t| Arc::ptr_eq(t, &table))
+    {
+        shared.push(table);
+    }
+    let (with_orientation, v2_m_s) = match session.built().controller.arm_law() {
         dnmm_control::ArmLaw::Orientation { .. } => (true, 0.0),
         dnmm_control::ArmLaw::NoOrientation { v2_m_s, .. } => (false, *v2_m_s),
     };
-    let options = RunOptions {
-        duration_s: scenario.simulation.duration_s,
-        control_period_s: scenario.simulation.control_period_s,
-    };
-    let (built, mut engines) = prepared.split(choice);
-    let criteria = engines
-        .iter()
-        .map(|e| match e.name() {
-            "physical" => Criteria::physical(with_orientation),
-            _ => Criteria::ideal(with_orientation),
-        })
-        .collect();
+    let engines = session.engines();
+    let criteria = [
+        engines.ideal().then(|| Criteria::ideal(with_orientation)),
+        engines
+            .physical()
+            .then(|| Criteria::physical(with_orientation)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     let mut summary = SummarySink::new(criteria);
-    let report = dnmm_engine::run(
-        &mut engines,
-        &built.controller,
-        &options,
-        &mut summary as &mut dyn TickSink,
-    )
-    .map_err(|e| e.to_string())?;
+    let report = session
+        .run(&mut summary as &mut dyn TickSink)
+        .map_err(|e| e.to_string())?;
     Ok(summary
         .summaries()
         .into_iter()
@@ -369,7 +366,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         duration: args.duration,
     };
     // The file itself must be good: a bad base is bad input, not a sweep of failed rows.
-    let (name, _) = load_scenario(&base)?;
+    let (name, _) = base.load()?;
     let runs = plan(&axes, args.draws, args.seed);
     let file = std::fs::File::create(&args.out)
         .with_context(|| format!("--out {}: cannot create the file", args.out.display()))
@@ -418,6 +415,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         bar
     });
     let next = AtomicUsize::new(0);
+    let tables: Tables = Mutex::new(Vec::new());
     let (tx, rx) = mpsc::channel::<(usize, Vec<Row>)>();
     let started = std::time::Instant::now();
     let mut failed = 0usize;
@@ -426,7 +424,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let written: Result<(), Failure> = std::thread::scope(|scope| {
         for _ in 0..jobs {
             let tx = tx.clone();
-            let (next, runs, base, engine) = (&next, &runs, &base, args.engine);
+            let (next, runs, base, engine, tables) = (&next, &runs, &base, args.engine, &tables);
             scope.spawn(move || {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
@@ -435,7 +433,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
                     run_args.overrides = run.iter().map(|(k, v)| format!("{k}={v}")).collect();
                     let t0 = std::time::Instant::now();
                     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        simulate(&run_args, engine)
+                        simulate(&run_args, engine, tables)
                     }))
                     .unwrap_or_else(|p| {
                         let what = p

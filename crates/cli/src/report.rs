@@ -4,12 +4,12 @@
 //! Markdown table: final errors, convergence times, mean ṡ, peak inputs, slip, the RMS
 //! difference between the physical and the ideal error curves, and the real-time factor.
 
-use crate::cli::{EngineChoice, Failure, Prepared, ScenarioArgs, input, load_scenario, runtime};
+use crate::args::ScenarioArgs;
+use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
-use dnmm_engine::{
-    Criteria, EngineInfo, FanOut, RunOptions, SinkError, Summary, SummarySink, Tick, TickSink,
-};
+use dnmm_engine::{Criteria, EngineInfo, FanOut, SinkError, Summary, SummarySink, Tick, TickSink};
 use dnmm_report::{Figure, Series, markdown_table, render_svg, rms_difference};
+use dnmm_scenario::Engines;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -185,17 +185,13 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             overrides: args.overrides.clone(),
             duration: args.duration,
         };
-        let (name, scenario) = load_scenario(&scenario_args)?;
-        let mut prepared =
-            Prepared::new(&name, &scenario, EngineChoice::Both, &scenario_args, true)?;
+        let mut session = scenario_args.session(Engines::Both)?;
+        let name = session.name().to_owned();
         let with_orientation = matches!(
-            prepared.built.controller.arm_law(),
+            session.built().controller.arm_law(),
             dnmm_control::ArmLaw::Orientation { .. }
         );
-        let options = RunOptions {
-            duration_s: scenario.simulation.duration_s,
-            control_period_s: scenario.simulation.control_period_s,
-        };
+        let options = session.options();
         let every = ((0.05 / options.control_period_s).round() as u64).max(1);
         let mut collect = Collect {
             every,
@@ -206,7 +202,6 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             Criteria::ideal(with_orientation),
             Criteria::physical(with_orientation),
         ]);
-        let (built, mut engines) = prepared.split(EngineChoice::Both);
         if !args.quiet {
             println!(
                 "report: running {name} on both engines for {} s",
@@ -218,18 +213,14 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             let mut sinks = FanOut::new();
             sinks.push(&mut collect);
             sinks.push(&mut summary);
-            dnmm_engine::run(
-                &mut engines,
-                &built.controller,
-                &options,
-                &mut sinks as &mut dyn TickSink,
-            )
+            session.run(&mut sinks as &mut dyn TickSink)
         }
         .context("the run could not write its output")
         .map_err(runtime)?;
         let wall_s = started.elapsed().as_secs_f64();
         let summaries: Vec<Summary> = summary.summaries();
-        let short = scenario.name.clone();
+        let built = session.built();
+        let short = session.scenario().name.clone();
         let _ = writeln!(figures_md, "\n### {short}\n");
         // The desired paths, drawn under the tracks of figures 6 and 12.
         let sample = |path: &dyn dnmm_control::Path, from: f64, to: f64| -> Vec<(f64, f64)> {

@@ -1,0 +1,83 @@
+//! `dnmm inspect`: the physical scene's inventory, as text or JSON.
+
+use crate::args::ScenarioArgs;
+use crate::exit::Failure;
+use dnmm_physics::inventory::Inventory;
+use dnmm_scenario::Engines;
+use std::fmt::Write as _;
+use std::process::ExitCode;
+
+/// Builds the physical robot of the scenario and prints what it is made of.
+pub fn inspect(args: &ScenarioArgs, json: bool) -> Result<ExitCode, Failure> {
+    let session = args.session(Engines::Physical)?;
+    let Some(engine) = session.physical() else {
+        return Err(crate::exit::input(anyhow::anyhow!(
+            "the scenario has no physical robot"
+        )));
+    };
+    print!("{}", format(&engine.inventory(), json));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn format(inv: &Inventory, json: bool) -> String {
+    if json {
+        let doc = serde_json::json!({
+            "bodies": inv.bodies.iter().map(|b| serde_json::json!({ "name": b.name, "mass_kg": b.mass_kg, "position_m": b.position_m, "fixed": b.fixed })).collect::<Vec<_>>(),
+            "joints": inv.joints.iter().map(|j| serde_json::json!({ "kind": j.kind, "body1": j.bodies[0], "body2": j.bodies[1] })).collect::<Vec<_>>(),
+            "colliders": inv.colliders.iter().map(|c| {
+                let shape = c.ball_radius_m.map_or_else(|| serde_json::json!("cuboid"), |r| serde_json::json!({ "ball_radius_m": r }));
+                serde_json::json!({ "body": c.body, "shape": shape, "friction": c.friction })
+            }).collect::<Vec<_>>(),
+            "contacts": inv.contacts.iter().map(|c| serde_json::json!({ "name": c.name, "bodies": c.bodies })).collect::<Vec<_>>(),
+            "actuators": inv.actuators,
+            "springs": inv.springs.iter().map(|s| serde_json::json!({ "name": s.name, "preload_n": s.preload_n, "stiffness_n_m": s.stiffness_n_m })).collect::<Vec<_>>(),
+            "gear_ratios": inv.gear_ratios,
+            "delta_rad": inv.delta_rad,
+        });
+        return format!("{doc:#}\n");
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{} bodies, {} joints, {} colliders",
+        inv.bodies.len(),
+        inv.joints.len(),
+        inv.colliders.len()
+    );
+    let _ = writeln!(s, "actuators ({}):", inv.actuators.len());
+    for a in &inv.actuators {
+        let _ = writeln!(s, "  {a}");
+    }
+    let _ = writeln!(
+        s,
+        "contacts the mechanism relies on ({}):",
+        inv.contacts.len()
+    );
+    for c in &inv.contacts {
+        let _ = writeln!(s, "  {}", c.name);
+    }
+    let stiffness = inv.springs.first().map_or(0.0, |s| s.stiffness_n_m);
+    let _ = writeln!(
+        s,
+        "springs ({}), constant targets, {stiffness} N/m:",
+        inv.springs.len()
+    );
+    for sp in &inv.springs {
+        let _ = writeln!(s, "  {}: {:.1} N", sp.name, sp.preload_n);
+    }
+    let _ = writeln!(
+        s,
+        "gear ratios a_2..a_n from the geometry: {:?}",
+        inv.gear_ratios
+    );
+    let _ = writeln!(s, "bodies:");
+    for b in &inv.bodies {
+        let mass = if b.fixed {
+            "fixed".to_owned()
+        } else {
+            format!("{:.3} kg", b.mass_kg)
+        };
+        let _ = writeln!(s, "  {} ({mass})", b.name);
+    }
+    s
+}

@@ -1,0 +1,42 @@
+//! `dnmm`: runs the doubly nonholonomic mobile manipulator scenarios on the ideal and the
+//! physical engine, streams them to the Rerun viewer, writes the CSV contract, and reports
+//! what happened (final errors, peak inputs, singular passages).
+//!
+//! Exit codes ([`exit`]): 0 the run completed; 1 it stopped early (left a Frenet region,
+//! diverged) or an output could not be written; 2 bad input (scenario file, override, flag).
+//! One module per command; none imports this dispatcher.
+
+mod args;
+mod exit;
+mod inventory;
+mod progress;
+mod report;
+mod run;
+mod scenarios;
+mod stream;
+mod summary;
+mod sweep;
+
+use args::{Cli, Command, RunArgs};
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run::run(&RunArgs::default()),
+        Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Sweep(args)) => sweep::sweep(&args),
+        Some(Command::Report(args)) => report::report(&args),
+        Some(Command::Inspect { scenario, json }) => inventory::inspect(&scenario, json),
+        Some(Command::Check(args)) => scenarios::check(&args),
+        Some(Command::Scenarios { print }) => scenarios::scenarios(print.as_deref()),
+    };
+    match result {
+        Ok(code) => code,
+        Err(failure) => {
+            eprintln!("error: {:#}", failure.error);
+            ExitCode::from(failure.code)
+        }
+    }
+}

@@ -1,0 +1,64 @@
+//! Readings of rolling contacts: normal force and slip of a collider pair, and the spin of
+//! one body relative to another.
+
+use rapier3d::prelude::*;
+
+/// Angular velocity of `body` relative to `reference` about a world axis (rad/s).
+#[must_use]
+pub fn relative_spin(
+    world: &PhysicsWorld,
+    body: RigidBodyHandle,
+    reference: RigidBodyHandle,
+    axis_world: Vector,
+) -> f64 {
+    let w = world.bodies[body].angvel() - world.bodies[reference].angvel();
+    f64::from(w.dot(axis_world))
+}
+
+/// What one rolling contact is doing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactReading {
+    /// Normal force over the last step (N); 0 when not touching.
+    pub normal_force_n: f64,
+    /// Speed of the relative tangential motion at the contact point (m/s).
+    pub slip_m_s: f64,
+    /// Whether the pair touched during the last step.
+    pub touching: bool,
+}
+
+/// Normal force and slip of the contact between two colliders.
+#[must_use]
+pub fn contact_reading(
+    world: &PhysicsWorld,
+    c1: ColliderHandle,
+    c2: ColliderHandle,
+) -> ContactReading {
+    let Some(pair) = world.contact_pair(c1, c2) else {
+        return ContactReading::default();
+    };
+    if !pair.has_any_active_contact() {
+        return ContactReading::default();
+    }
+    let dt = world.integration_parameters.dt;
+    let normal_force_n = f64::from(pair.total_impulse_magnitude() / dt);
+    let mut slip_m_s = 0.0_f64;
+    for m in pair.solver_manifolds() {
+        let n = m.data.normal;
+        for sc in &m.data.solver_contacts {
+            let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
+            let p = (p1 + p2) * 0.5;
+            let v = |h: Option<RigidBodyHandle>| {
+                h.and_then(|h| world.bodies.get(h))
+                    .map_or(Vector::ZERO, |b| b.velocity_at_point(p))
+            };
+            let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
+            let tangential = rel - n * rel.dot(n);
+            slip_m_s = slip_m_s.max(f64::from(tangential.length()));
+        }
+    }
+    ContactReading {
+        normal_force_n,
+        slip_m_s,
+        touching: true,
+    }
+}

@@ -1,0 +1,34 @@
+//! The Rapier world with the solver settings rolling contacts need.
+
+use dnmm_mechanism::SolverSettings;
+use rapier3d::prelude::*;
+
+/// A Rapier world configured for rolling contacts.
+pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(
+        gravity_m_s2[0] as f32,
+        gravity_m_s2[1] as f32,
+        gravity_m_s2[2] as f32,
+    );
+    let p = &mut world.integration_parameters;
+    p.dt = settings.dt_s as f32;
+    p.num_solver_iterations = settings.substeps;
+    p.length_unit = settings.length_unit_m as f32;
+    // Point-like rolling contacts: one Coulomb cone each, no twist constraint.
+    p.friction_model = FrictionModel::Coulomb;
+    // A recycled contact rides with the rolling body for up to ~11°: refresh every step.
+    p.contact_recycling = false;
+    p.warmstart_joints = true;
+    p.num_internal_pgs_iterations = settings.pgs_iterations;
+    // Damping ratio as Rapier's default: overdamped contacts do not bounce.
+    p.contact_softness = SpringCoefficients::new(settings.contact_hz as f32, 10.0);
+    p.static_contact_softness = SpringCoefficients::new(2.0 * settings.contact_hz as f32, 10.0);
+    // Rapier caps the penetration-correcting velocity at 3 length units/s (3 cm/s here). A
+    // contact whose load needs more bias than that to balance (measured: above ~500 N on the
+    // 0.2 kg sine wheels, which the W1 bevel pair presses into the ball on top of their own
+    // spring) cannot hold its depth and sinks by millimetres during fast moves until the guard
+    // stops the run. 30 units/s (0.3 m/s) keeps it at 0.1 mm; 300 gives the same runs.
+    p.normalized_max_corrective_velocity = 30.0;
+    world
+}

@@ -1,0 +1,294 @@
+//! A dnmm session: a scenario turned into the engines it asks for (the paper's ideal model, the
+//! physical robot in Rapier, or both) and one controller that drives them in lockstep. The CLI,
+//! the report, the sweeps, the tests and the benches all run through [`Session`].
+//!
+//! Your own controller: implement [`PlatformPolicy`] and/or [`ArmPolicy`] (the built-in laws
+//! [`dnmm_control::SamsonLaw`] and [`dnmm_control::ArmLaw`] implement them too) and hand it to
+//! [`Session::with_platform_policy`] / [`Session::with_arm_policy`]: the session still measures
+//! the Frenet errors, applies the scenario's actuator limits and logs every tick, on both
+//! engines alike (`examples/custom_controller.rs`).
+//!
+//! Not here: file formats of outputs (CSV, Rerun) beyond the sinks passed in, command-line
+//! handling.
+
+use dnmm_control::EntryTable;
+use dnmm_engine::{Engine, RunError, RunOptions, RunReport, TickSink};
+use dnmm_ideal::{IdealEngine, IdealError, IdealMode, VisualGeometry};
+use dnmm_physics::PhysicsError;
+use dnmm_physics::engine::PhysicalEngine;
+use dnmm_scenario::{Built, Engines, IdealModeKind, Scenario, ScenarioError};
+use std::path::Path;
+use std::sync::Arc;
+
+pub use dnmm_control::{ArmPolicy, Observation, PlatformPolicy};
+
+/// Why a session cannot be built or run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The scenario file, an override or a value in it.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The ideal engine refuses the start.
+    #[error(transparent)]
+    Ideal(#[from] IdealError),
+    /// The physical robot cannot be built.
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
+    /// The run could not write its output, or its engines disagree.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// The scenario named `arg` (a file, or a built-in name when no such file exists; the
+/// built-in `paper-orientation` when `None`), with `overrides` (`key=value`) applied. Returns
+/// the name messages use and the scenario.
+///
+/// # Errors
+/// An unreadable or invalid file, an unknown field, a bad override.
+pub fn load_scenario(
+    arg: Option<&str>,
+    overrides: &[String],
+) -> Result<(String, Scenario), ScenarioError> {
+    let builtin = match arg {
+        None => dnmm_scenario::builtin("paper-orientation"),
+        Some(a) if !Path::new(a).exists() => dnmm_scenario::builtin(a),
+        Some(_) => None,
+    };
+    match (builtin, arg) {
+        (Some((name, text)), _) => {
+            let s = dnmm_scenario::load_str(&name, text, overrides)?;
+            Ok((name, s))
+        }
+        (None, Some(a)) => {
+            let path = Path::new(a);
+            Ok((
+                path.display().to_string(),
+                dnmm_scenario::load_file(path, overrides)?,
+            ))
+        }
+        (None, None) => Err(ScenarioError::Read {
+            file: "<built-in paper-orientation>".to_owned(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "missing from this build"),
+        }),
+    }
+}
+
+/// The ideal engine's integration mode as the scenario asks.
+fn ideal_mode(s: &Scenario) -> IdealMode {
+    match s.ideal.mode {
+        IdealModeKind::Sampled => IdealMode::Sampled {
+            substeps: s.ideal.substeps,
+        },
+        IdealModeKind::Continuous => IdealMode::Continuous {
+            rtol: s.ideal.rtol,
+            atol: s.ideal.atol,
+        },
+    }
+}
+
+/// The ideal twin drawn with the physical robot's dimensions, so the two overlay.
+fn ghost(s: &Scenario) -> VisualGeometry {
+    let p = &s.physical.platform;
+    VisualGeometry {
+        chassis_half_m: p.chassis_size_m.map(|v| 0.5 * v),
+        wheel_radius_m: p.wheel_radius_m,
+        wheel_separation_m: p.wheel_separation_m,
+        mount: dnmm_control::ArmMount {
+            forward_m: s.arm.mount_m[0],
+            height_m: s.arm.mount_m[1],
+        },
+        ball_radius_m: s.physical.arm.ball_radius_m,
+    }
+}
+
+/// The engines of one run, their controller and the scenario they came from.
+pub struct Session {
+    name: String,
+    scenario: Scenario,
+    built: Built,
+    ideal: Option<IdealEngine>,
+    physical: Option<PhysicalEngine>,
+}
+
+impl Session {
+    /// Builds `engines` for `scenario` (`name` is used in messages).
+    ///
+    /// # Errors
+    /// A value of the scenario out of its domain, or a start an engine refuses.
+    pub fn new(name: &str, scenario: Scenario, engines: Engines) -> Result<Self, SimError> {
+        Self::new_sharing(name, scenario, engines, &[])
+    }
+
+    /// [`Session::new`], reusing a fitting strategy entry table of `shared` (see
+    /// [`Scenario::build_sharing`]); [`Session::entry_table`] gives this session's own.
+    ///
+    /// # Errors
+    /// As [`Session::new`].
+    pub fn new_sharing(
+        name: &str,
+        scenario: Scenario,
+        engines: Engines,
+        shared: &[Arc<EntryTable>],
+    ) -> Result<Self, SimError> {
+        let built = scenario.build_sharing(name, engines, shared)?;
+        let ideal = if engines.ideal() {
+            Some(
+                IdealEngine::new(
+                    built.controller.arm().clone(),
+                    built.initial_pose,
+                    &built.initial_joints_rad,
+                    ideal_mode(&scenario),
+                )?
+                .with_visuals(ghost(&scenario)),
+            )
+        } else {
+            None
+        };
+        let physical = match (&built.robot, engines.physical()) {
+            (Some(robot), true) => Some(PhysicalEngine::new(
+                robot.clone(),
+                built.initial_pose,
+                &built.initial_joints_rad,
+            )?),
+            _ => None,
+        };
+        Ok(Self {
+            name: name.to_owned(),
+            scenario,
+            built,
+            ideal,
+            physical,
+        })
+    }
+
+    /// Loads the scenario `arg` with `overrides` (see [`load_scenario`]) and builds `engines`.
+    ///
+    /// # Errors
+    /// As [`load_scenario`] and [`Session::new`].
+    pub fn load(
+        arg: Option<&str>,
+        overrides: &[String],
+        engines: Engines,
+    ) -> Result<Self, SimError> {
+        let (name, scenario) = load_scenario(arg, overrides)?;
+        Self::new(&name, scenario, engines)
+    }
+
+    /// The session with `policy` in place of the scenario's platform law.
+    #[must_use]
+    pub fn with_platform_policy(mut self, policy: Box<dyn PlatformPolicy>) -> Self {
+        self.built.controller = self.built.controller.with_platform_policy(policy);
+        self
+    }
+
+    /// The session with `policy` in place of the scenario's arm law and strategy.
+    #[must_use]
+    pub fn with_arm_policy(mut self, policy: Box<dyn ArmPolicy>) -> Self {
+        self.built.controller = self.built.controller.with_arm_policy(policy);
+        self
+    }
+
+    /// The name messages use (a file path or `<built-in …>`).
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The scenario.
+    #[must_use]
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The controller, initial state and warnings the scenario built.
+    #[must_use]
+    pub fn built(&self) -> &Built {
+        &self.built
+    }
+
+    /// The engines this session drives.
+    #[must_use]
+    pub fn engines(&self) -> Engines {
+        self.built.engines
+    }
+
+    /// The ideal engine, when it runs.
+    #[must_use]
+    pub fn ideal(&self) -> Option<&IdealEngine> {
+        self.ideal.as_ref()
+    }
+
+    /// The physical engine, when it runs.
+    #[must_use]
+    pub fn physical(&self) -> Option<&PhysicalEngine> {
+        self.physical.as_ref()
+    }
+
+    /// The strategy entry table of this session's controller, to share with the next.
+    #[must_use]
+    pub fn entry_table(&self) -> Option<Arc<EntryTable>> {
+        self.built
+            .controller
+            .strategy()
+            .map(|s| Arc::clone(s.entries()))
+    }
+
+    /// Duration and control period of the run.
+    #[must_use]
+    pub fn options(&self) -> RunOptions {
+        RunOptions {
+            duration_s: self.scenario.simulation.duration_s,
+            control_period_s: self.scenario.simulation.control_period_s,
+        }
+    }
+
+    /// Runs the closed loop over the scenario's duration, every tick to `sink`; the engines
+    /// run in the order ideal, physical.
+    ///
+    /// # Errors
+    /// A sink failure (what was recorded before is flushed).
+    pub fn run(&mut self, sink: &mut dyn TickSink) -> Result<RunReport, SimError> {
+        let options = self.options();
+        let mut engines: Vec<&mut dyn Engine> = Vec::new();
+        if let Some(e) = self.ideal.as_mut() {
+            engines.push(e);
+        }
+        if let Some(e) = self.physical.as_mut() {
+            engines.push(e);
+        }
+        Ok(dnmm_engine::run(
+            &mut engines,
+            &self.built.controller,
+            &options,
+            sink,
+        )?)
+    }
+}
+
+/// SplitMix64: a small, well-mixed, seeded generator, enough for drawing sweep parameters and
+/// random starts reproducibly (the same seed gives the same draws on every machine).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator seeded with `seed`.
+    #[must_use]
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
