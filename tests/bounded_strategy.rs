@@ -5,7 +5,7 @@
 //! ṡ ≥ 0.8·v2 after convergence. At least 95 % must pass, for the scenario's gear ratios and
 //! for those the physical robot's geometry gives; failures are listed. The same judge applied
 //! to the paper's laws alone under the same bound must fail often (they stall at singular
-//! configurations, DESIGN.md §3), which shows the criteria bite. Continuous mode (controller
+//! configurations, docs/paper-conventions.md), which shows the criteria bite. Continuous mode (controller
 //! inside the integrator) is checked on a subset.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]

@@ -48,7 +48,14 @@ fn paper_scenarios_write_the_csv_contract() {
     let csv = dir.path().join("default.csv");
     let out = Command::new(BIN)
         .current_dir(dir.path())
-        .args(["run", "--headless", "--csv", "default.csv"])
+        .args([
+            "run",
+            "--engine",
+            "ideal",
+            "--headless",
+            "--csv",
+            "default.csv",
+        ])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
@@ -94,6 +101,8 @@ fn overrides_reach_every_field() {
     let csv = dir.path().join("o.csv");
     let out = dnmm(&[
         "run",
+        "--engine",
+        "ideal",
         "--duration",
         "0.5",
         "--csv",
@@ -313,6 +322,8 @@ fn leaving_the_frenet_region_stops_cleanly_and_keeps_the_csv() {
     let csv = dir.path().join("stop.csv");
     let out = dnmm(&[
         "run",
+        "--engine",
+        "ideal",
         "--csv",
         csv.to_str().unwrap(),
         "--set",
@@ -362,6 +373,8 @@ fn check_and_scenarios_commands() {
     // A built-in scenario by name.
     let out = dnmm(&[
         "run",
+        "--engine",
+        "ideal",
         "--scenario",
         "paper-no-orientation",
         "--duration",
@@ -380,6 +393,8 @@ fn a_closed_composite_route_is_followed_lap_after_lap() {
     let file = asset("stadium-route.toml");
     let out = dnmm(&[
         "run",
+        "--engine",
+        "ideal",
         "--scenario",
         file.to_str().unwrap(),
         "--duration",

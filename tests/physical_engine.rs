@@ -202,3 +202,46 @@ fn bad_physical_values_are_rejected() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("wheel_count"));
 }
+
+#[test]
+fn run_alone_drives_both_engines_like_dnmm_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("both.csv");
+    let out = dnmm(&["run", "--duration", "0.02", "--csv", csv.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let engines: std::collections::BTreeSet<&str> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next())
+        .collect();
+    assert_eq!(
+        engines.into_iter().collect::<Vec<_>>(),
+        ["ideal", "physical"]
+    );
+}
+
+#[test]
+fn gear_ratios_are_an_explicit_choice_never_overwritten_silently() {
+    // The paper scenario lists the paper's ratios: on the physical robot the geometry's are
+    // used, and the warning says so with both values.
+    let out = dnmm(&["check"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("arm.gear_ratios = [1.0, 2.0] differs from the physical robot's geometry"),
+        "{err}"
+    );
+    // The bounded scenarios say "geometry": no warning.
+    let out = dnmm(&["check", "--scenario", "bounded-orientation"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("gear_ratios"), "{}", stderr(&out));
+    // An ideal run keeps the listed ratios, with nothing to warn about.
+    let out = dnmm(&["run", "--engine", "ideal", "--duration", "0.01", "--quiet"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("gear_ratios"), "{}", stderr(&out));
+    // A word other than "geometry" is refused with the field named.
+    let out = dnmm(&["check", "--set", "arm.gear_ratios=\"fitted\""]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("gear_ratios"), "{}", stderr(&out));
+}

@@ -29,7 +29,7 @@ impl ArmInput {
 }
 
 /// Where the arm's base sits on the platform. The arm moves in the vertical plane that contains
-/// the platform's heading (DESIGN.md §4): its x axis is the heading, its z axis points up.
+/// the platform's heading (docs/paper-conventions.md §4): its x axis is the heading, its z axis points up.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ArmMount {
     /// Offset of the base ahead of the platform's reference point M (m).
@@ -422,7 +422,7 @@ pub enum ArmLaw {
         /// Λ = Λᵀ > 0 (1/s).
         lambda_per_s: Matrix2<f64>,
     },
-    /// Without orientation (21)–(22), sign corrected (DESIGN.md §2): u = K_s⁻¹ v with
+    /// Without orientation (21)–(22), sign corrected (docs/paper-conventions.md): u = K_s⁻¹ v with
     /// v = (−λ l_m, v2), so that l̇_m = −λ l_m and ṡ = v2.
     NoOrientation {
         /// λ > 0 (1/s).

@@ -1,6 +1,6 @@
 //! Planar paths parameterized by arc length, and the Frenet projection onto them.
 //!
-//! Conventions (DESIGN.md §2): the Frenet normal is the *left* normal `(−sin θ_r, cos θ_r)`,
+//! Conventions (docs/paper-conventions.md): the Frenet normal is the *left* normal `(−sin θ_r, cos θ_r)`,
 //! `l > 0` lies to the left of the direction of travel, and the signed curvature `c > 0` turns
 //! left. The projection is valid where it is unique: `1 − c(s)·l > 0` locally and
 //! `|l| < 1/|c|max` on the side of the path the point is on.

@@ -132,7 +132,7 @@ fn printed_three_pendulum_entries_agree_with_the_general_form() {
         let tr = p.frame.theta_r_rad;
         let c = p.frame.curvature_per_m;
         let kappa = c / (1.0 - c * p.l_m);
-        // Σ_{j ≤ i} θ_j, the reading under which the printed entries are right (DESIGN.md §2).
+        // Σ_{j ≤ i} θ_j, the reading under which the printed entries are right (docs/paper-conventions.md).
         let phi = [q[0], q[0] + q[1], q[0] + q[1] + q[2]];
         let cs = |i: usize| l[i] * (tr - phi[i]).cos();
         let sn = |i: usize| l[i] * (tr - phi[i]).sin();

@@ -1,9 +1,9 @@
 //! Fixed-step RK4 and error-controlled Dormand–Prince 5(4) on preallocated buffers: no
 //! allocation per step, so the ideal engine runs millions of ticks per second.
 
-/// Scratch vectors for the integrators.
+/// Scratch vectors for the integrators: one per state dimension, reused every step.
 #[derive(Clone, Debug)]
-pub(crate) struct Workspace {
+pub struct Workspace {
     k: [Vec<f64>; 7],
     tmp: Vec<f64>,
     y_new: Vec<f64>,
@@ -44,7 +44,9 @@ const E7: f64 = -1.0 / 40.0;
 const MAX_STEPS_PER_SPAN: u32 = 1_000_000;
 
 impl Workspace {
-    pub(crate) fn new(dim: usize) -> Self {
+    /// Buffers for a state of `dim` values.
+    #[must_use]
+    pub fn new(dim: usize) -> Self {
         Self {
             k: std::array::from_fn(|_| vec![0.0; dim]),
             tmp: vec![0.0; dim],
@@ -55,7 +57,7 @@ impl Workspace {
     }
 
     /// One classical RK4 step of size `h` for an autonomous right-hand side.
-    pub(crate) fn rk4(&mut self, y: &mut [f64], h: f64, mut f: impl FnMut(&[f64], &mut [f64])) {
+    pub fn rk4(&mut self, y: &mut [f64], h: f64, mut f: impl FnMut(&[f64], &mut [f64])) {
         let [k1, k2, k3, k4, ..] = &mut self.k;
         let tmp = &mut self.tmp;
         f(y, k1);

@@ -13,6 +13,8 @@
 
 mod integrate;
 
+pub use integrate::Workspace;
+
 use dnmm_control::{ArmGeometry, ArmMount, Command, PlatformPose, Sensors};
 use dnmm_engine::{Engine, EngineError, EngineKind, Pose3, Shape, VisualBody};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};

@@ -17,6 +17,8 @@ pub enum MechanismError {
 }
 
 impl MechanismError {
+    // Takes any printable value (numbers, formatted lists), as the callers have them.
+    #[allow(clippy::needless_pass_by_value)]
     pub(crate) fn invalid(
         field: impl Into<String>,
         value: impl ToString,

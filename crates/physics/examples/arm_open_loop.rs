@@ -8,14 +8,14 @@
 //! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
 //! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
 //! measured ratio (spins about the joints' own axes, relative to the carrying link) against the
-//! ratio the geometry gives. The comparison itself is `dnmm_physics::arm_rig`, which
+//! ratio the geometry gives. The comparison itself is `dnmm_physics::rigs::arm`, which
 //! `tests/physical_arm.rs` checks.
 #![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
 use dnmm_control::ArmInput;
 use dnmm_mechanism::ArmSpec;
 use dnmm_mechanism::SolverSettings;
-use dnmm_physics::arm_rig::{ArmRig, sine_inputs};
+use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
 use rapier3d::prelude::*;
 
 fn main() {

@@ -3,7 +3,7 @@
 #![allow(missing_docs)]
 
 use dnmm_mechanism::SolverSettings;
-use dnmm_physics::rig::{GearRig, GearRigSpec, ratio_errors};
+use dnmm_physics::rigs::gear::{GearRig, GearRigSpec, ratio_errors};
 
 fn main() {
     let args: Vec<f64> = std::env::args()

@@ -32,6 +32,7 @@
 //! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
 
 use crate::contact::{ContactReading, contact_reading};
+use crate::convert::{f32_of, f64_of};
 use crate::convert::{from_rapier_pose, to_rapier};
 use crate::servo::Servo;
 use dnmm_mechanism::{ArmSpec, Robot};
@@ -112,7 +113,7 @@ fn pose_of(iso: &Isometry3<f64>) -> Pose {
     let q = iso.rotation;
     Pose::from_parts(
         to_rapier(iso.translation.vector),
-        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
+        Rotation::from_xyzw(f32_of(q.i), f32_of(q.j), f32_of(q.k), f32_of(q.w)),
     )
 }
 
@@ -125,17 +126,17 @@ fn shaft_mass(kg: f64, length_m: f64, radius_m: f64, axis: Vector3<f64>) -> Mass
         .unwrap_or_else(UnitQuaternion::identity);
     let mut mp = MassProperties::new(
         Vector::ZERO,
-        kg as f32,
-        Vector::new(along as f32, across as f32, across as f32),
+        f32_of(kg),
+        Vector::new(f32_of(along), f32_of(across), f32_of(across)),
     );
     mp.principal_inertia_local_frame =
-        Rotation::from_xyzw(rot.i as f32, rot.j as f32, rot.k as f32, rot.w as f32);
+        Rotation::from_xyzw(f32_of(rot.i), f32_of(rot.j), f32_of(rot.k), f32_of(rot.w));
     mp
 }
 
 fn part_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = (0.4 * kg * radius_m * radius_m) as f32;
-    MassProperties::new(Vector::ZERO, kg as f32, Vector::new(i, i, i))
+    let i = f32_of(0.4 * kg * radius_m * radius_m);
+    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
 }
 
 struct Builder<'w> {
@@ -191,10 +192,10 @@ impl Builder<'_> {
         groups: Group,
     ) -> ColliderHandle {
         self.world.insert_collider(
-            ColliderBuilder::ball(radius_m as f32)
+            ColliderBuilder::ball(f32_of(radius_m))
                 .translation(to_rapier(local_m))
                 .density(0.0)
-                .friction(self.spec.friction as f32)
+                .friction(f32_of(self.spec.friction))
                 .collision_groups(InteractionGroups::new(
                     groups,
                     groups,
@@ -218,7 +219,7 @@ impl Builder<'_> {
         force_n: f64,
         travel_m: f32,
     ) -> ImpulseJointHandle {
-        let k = self.spec.spring_n_m as f32;
+        let k = f32_of(self.spec.spring_n_m);
         let damping = 2.0 * (k * 0.03).sqrt();
         let joint = GenericJointBuilder::new(locked)
             .local_frame1(pose_of(&Isometry3::from_parts(
@@ -230,7 +231,7 @@ impl Builder<'_> {
                 basis,
             )))
             .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinX, force_n as f32 / k, k, damping)
+            .motor_position(JointAxis::LinX, f32_of(force_n) / k, k, damping)
             .limits(JointAxis::LinX, [-travel_m, travel_m])
             .contacts_enabled(false);
         self.joint(link, child, joint)
@@ -425,10 +426,10 @@ impl Arm {
         let mut joints = Vec::with_capacity(n);
         for i in 0..n {
             let l = links_m[i];
-            let m = spec.link_mass_kg as f32;
-            let ixx = (m * (l * l) as f32 / 12.0).max(1e-4);
+            let m = f32_of(spec.link_mass_kg);
+            let ixx = (m * f32_of(l * l) / 12.0).max(1e-4);
             let mass = MassProperties::new(
-                Vector::new(0.5 * l as f32, 0.0, 0.0),
+                Vector::new(0.5 * f32_of(l), 0.0, 0.0),
                 m,
                 Vector::new(1e-4, ixx, ixx),
             );
@@ -459,8 +460,8 @@ impl Arm {
             if i == 0 {
                 joint = joint
                     .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                    .motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s as f32)
-                    .motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m as f32);
+                    .motor_velocity(JointAxis::AngX, 0.0, f32_of(spec.motor_gain_n_m_s))
+                    .motor_max_force(JointAxis::AngX, f32_of(spec.motor_max_torque_n_m));
             }
             joints.push(b.joint(parent, h, joint));
             links.push(h);
@@ -540,8 +541,8 @@ impl Arm {
                 if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
                     j.data
                         .set_motor_model(INPUT_SPIN_AXIS, MotorModel::ForceBased)
-                        .set_motor_velocity(INPUT_SPIN_AXIS, 0.0, spec.motor_gain_n_m_s as f32)
-                        .set_motor_max_force(INPUT_SPIN_AXIS, spec.motor_max_torque_n_m as f32);
+                        .set_motor_velocity(INPUT_SPIN_AXIS, 0.0, f32_of(spec.motor_gain_n_m_s))
+                        .set_motor_max_force(INPUT_SPIN_AXIS, f32_of(spec.motor_max_torque_n_m));
                 }
                 first_input = Some((mount, wheel, joint));
                 c
@@ -750,10 +751,10 @@ impl Arm {
         let rot_of = |h: RigidBodyHandle| {
             let q = world.bodies[h].rotation();
             UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                f64::from(q.w),
-                f64::from(q.x),
-                f64::from(q.y),
-                f64::from(q.z),
+                f64_of(q.w),
+                f64_of(q.x),
+                f64_of(q.y),
+                f64_of(q.z),
             ))
         };
         let mut parent = rot_of(base) * self.base_from_k0.rotation;
@@ -780,7 +781,7 @@ impl Arm {
                 let [a, b] = c.colliders.map(|h| &world.colliders[h]);
                 let ra = a.shape().as_ball().map_or(0.0, |s| s.radius);
                 let rb = b.shape().as_ball().map_or(0.0, |s| s.radius);
-                f64::from((a.position().translation - b.position().translation).length() - ra - rb)
+                f64_of((a.position().translation - b.position().translation).length() - ra - rb)
             })
             .collect()
     }

@@ -1,6 +1,7 @@
 //! Readings of rolling contacts: normal force and slip of a collider pair, and the spin of
 //! one body relative to another.
 
+use crate::convert::f64_of;
 use rapier3d::prelude::*;
 
 /// Angular velocity of `body` relative to `reference` about a world axis (rad/s).
@@ -12,7 +13,7 @@ pub fn relative_spin(
     axis_world: Vector,
 ) -> f64 {
     let w = world.bodies[body].angvel() - world.bodies[reference].angvel();
-    f64::from(w.dot(axis_world))
+    f64_of(w.dot(axis_world))
 }
 
 /// What one rolling contact is doing.
@@ -40,7 +41,7 @@ pub fn contact_reading(
         return ContactReading::default();
     }
     let dt = world.integration_parameters.dt;
-    let normal_force_n = f64::from(pair.total_impulse_magnitude() / dt);
+    let normal_force_n = f64_of(pair.total_impulse_magnitude() / dt);
     let mut slip_m_s = 0.0_f64;
     for m in pair.solver_manifolds() {
         let n = m.data.normal;
@@ -53,7 +54,7 @@ pub fn contact_reading(
             };
             let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
             let tangential = rel - n * rel.dot(n);
-            slip_m_s = slip_m_s.max(f64::from(tangential.length()));
+            slip_m_s = slip_m_s.max(f64_of(tangential.length()));
         }
     }
     ContactReading {

@@ -36,3 +36,15 @@ pub fn from_rapier_pose(p: &Pose) -> Isometry3<f64> {
         )),
     )
 }
+
+/// Rapier's f32 → f64 (exact).
+#[must_use]
+pub fn f64_of(v: f32) -> f64 {
+    f64::from(v)
+}
+
+/// f64 → Rapier's f32, rounded to nearest.
+#[must_use]
+pub fn f32_of(v: f64) -> f32 {
+    v as f32
+}

@@ -7,6 +7,7 @@
 
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
+use crate::convert::{f32_of, f64_of};
 use crate::platform::Platform;
 use crate::world::new_world;
 use dnmm_control::{Command, PlatformPose, Sensors};
@@ -211,7 +212,7 @@ impl PhysicalEngine {
         {
             out.push((
                 *link,
-                Pose::from_translation(Vector::new(0.5 * *l as f32, 0.0, 0.0)),
+                Pose::from_translation(Vector::new(0.5 * f32_of(*l), 0.0, 0.0)),
                 VisualBody {
                     path: format!("arm/link_{}", i + 1),
                     shape: Shape::Capsule {
@@ -251,7 +252,7 @@ impl PhysicalEngine {
                 VisualBody {
                     path,
                     shape: Shape::Sphere {
-                        radius_m: f64::from(ball.radius),
+                        radius_m: f64_of(ball.radius),
                     },
                 },
             ));
@@ -355,8 +356,8 @@ impl PhysicalEngine {
                 body.set_translation(t - shift, false);
             }
         }
-        self.origin_m[0] += f64::from(shift.x);
-        self.origin_m[1] += f64::from(shift.y);
+        self.origin_m[0] += f64_of(shift.x);
+        self.origin_m[1] += f64_of(shift.y);
     }
 
     fn read_sensors(&mut self) {
@@ -369,7 +370,7 @@ impl PhysicalEngine {
             theta_rad: th,
         };
         let joints = self.arm.joint_angles(&self.world, self.platform.chassis);
-        let dt = f64::from(self.world.integration_parameters.dt);
+        let dt = f64_of(self.world.integration_parameters.dt);
         for (r, (q, p)) in self
             .last_joint_rates
             .iter_mut()
@@ -391,7 +392,7 @@ impl PhysicalEngine {
                     what: "a body's state became NaN or infinite".to_owned(),
                 });
             }
-            if f64::from(v.length()) > g.max_speed_m_s {
+            if f64_of(v.length()) > g.max_speed_m_s {
                 return Err(EngineError::Diverged {
                     t_s: self.t_s,
                     what: format!(
@@ -401,7 +402,7 @@ impl PhysicalEngine {
                     ),
                 });
             }
-            if f64::from(w.length()) > g.max_spin_rad_s {
+            if f64_of(w.length()) > g.max_spin_rad_s {
                 return Err(EngineError::Diverged {
                     t_s: self.t_s,
                     what: format!(
@@ -457,7 +458,7 @@ impl Engine for PhysicalEngine {
         self.u2_rad_s = command.arm.u2_rad_s;
     }
     fn step(&mut self, dt_s: f64) -> Result<(), EngineError> {
-        let h = f64::from(self.world.integration_parameters.dt);
+        let h = f64_of(self.world.integration_parameters.dt);
         let steps = (dt_s / h).round().max(1.0) as u64;
         for _ in 0..steps {
             self.recenter();
@@ -483,16 +484,11 @@ impl Engine for PhysicalEngine {
             let q = p.rotation;
             out.push(Pose3 {
                 translation_m: [
-                    f64::from(p.translation.x) + self.origin_m[0],
-                    f64::from(p.translation.y) + self.origin_m[1],
-                    f64::from(p.translation.z),
+                    f64_of(p.translation.x) + self.origin_m[0],
+                    f64_of(p.translation.y) + self.origin_m[1],
+                    f64_of(p.translation.z),
                 ],
-                rotation_xyzw: [
-                    f64::from(q.x),
-                    f64::from(q.y),
-                    f64::from(q.z),
-                    f64::from(q.w),
-                ],
+                rotation_xyzw: [f64_of(q.x), f64_of(q.y), f64_of(q.z), f64_of(q.w)],
             });
         }
     }

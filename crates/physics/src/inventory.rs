@@ -2,6 +2,7 @@
 //! the mechanism relies on, the motors (read from the scene, so a stray one shows), springs and
 //! the gear ratios. The CLI only formats it (`dnmm inspect`).
 
+use crate::convert::f64_of;
 use crate::engine::PhysicalEngine;
 use rapier3d::prelude::*;
 
@@ -84,7 +85,7 @@ impl PhysicalEngine {
     #[must_use]
     pub fn inventory(&self) -> Inventory {
         let world = &self.world;
-        let v3 = |v: Vector| [f64::from(v.x), f64::from(v.y), f64::from(v.z)];
+        let v3 = |v: Vector| [f64_of(v.x), f64_of(v.y), f64_of(v.z)];
         let bodies = self
             .named_bodies()
             .into_iter()
@@ -92,7 +93,7 @@ impl PhysicalEngine {
                 let b = &world.bodies[h];
                 BodyEntry {
                     name,
-                    mass_kg: f64::from(b.mass()),
+                    mass_kg: f64_of(b.mass()),
                     position_m: v3(b.translation()),
                     fixed: b.is_fixed(),
                 }
@@ -125,8 +126,8 @@ impl PhysicalEngine {
                 body: c
                     .parent()
                     .map_or_else(|| "none".to_owned(), |h| self.body_name(h)),
-                ball_radius_m: c.shape().as_ball().map(|b| f64::from(b.radius)),
-                friction: f64::from(c.friction()),
+                ball_radius_m: c.shape().as_ball().map(|b| f64_of(b.radius)),
+                friction: f64_of(c.friction()),
             })
             .collect();
         let body_of = |h: ColliderHandle| {

@@ -8,13 +8,13 @@
 //! [`dnmm_engine::Engine`]), logging.
 
 pub mod arm;
-pub mod arm_rig;
 pub mod contact;
 pub mod convert;
 pub mod engine;
 pub mod inventory;
 pub mod platform;
-pub mod rig;
+#[cfg(feature = "rigs")]
+pub mod rigs;
 pub mod servo;
 pub mod world;
 

@@ -7,6 +7,7 @@
 //! casters sit on spherical joints (ball transfer units) and roll in any direction.
 
 use crate::contact::{ContactReading, contact_reading};
+use crate::convert::{f32_of, f64_of};
 use crate::servo::Servo;
 use dnmm_mechanism::PlatformSpec;
 use nalgebra::Vector3;
@@ -43,8 +44,8 @@ pub const GROUND_GROUP: Group = Group::GROUP_1;
 pub const ROLLER_GROUP: Group = Group::GROUP_2;
 
 fn sphere_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = (0.4 * kg * radius_m * radius_m) as f32;
-    MassProperties::new(Vector::ZERO, kg as f32, Vector::new(i, i, i))
+    let i = f32_of(0.4 * kg * radius_m * radius_m);
+    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
 }
 
 impl Platform {
@@ -70,23 +71,23 @@ impl Platform {
                 )),
             Some(ground),
         );
-        let r = spec.wheel_radius_m as f32;
-        let rotation = Rotation::from_rotation_z(theta_rad as f32);
-        let origin = Vector::new(x_m as f32, y_m as f32, r);
+        let r = f32_of(spec.wheel_radius_m);
+        let rotation = Rotation::from_rotation_z(f32_of(theta_rad));
+        let origin = Vector::new(f32_of(x_m), f32_of(y_m), r);
         let pose = Pose::from_parts(origin, rotation);
-        let [lx, ly, lz] = spec.chassis_size_m.map(|v| v as f32);
+        let [lx, ly, lz] = spec.chassis_size_m.map(f32_of);
         let chassis = world.insert_body(
             RigidBodyBuilder::dynamic()
                 .pose(pose)
                 .can_sleep(false)
                 .additional_mass_properties(MassProperties::from_cuboid(
-                    spec.chassis_mass_kg as f32 / (lx * ly * lz),
+                    f32_of(spec.chassis_mass_kg) / (lx * ly * lz),
                     Vector::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
                 )),
         );
         let roller_groups =
             InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
-        let half_b = 0.5 * spec.wheel_separation_m as f32;
+        let half_b = 0.5 * f32_of(spec.wheel_separation_m);
         let mut wheels = Vec::new();
         for side in [1.0_f32, -1.0] {
             let local = Vector::new(0.0, side * half_b, 0.0);
@@ -103,7 +104,7 @@ impl Platform {
             let collider = world.insert_collider(
                 ColliderBuilder::ball(r)
                     .density(0.0)
-                    .friction(spec.wheel_friction as f32)
+                    .friction(f32_of(spec.wheel_friction))
                     .collision_groups(roller_groups),
                 Some(wheel),
             );
@@ -114,16 +115,16 @@ impl Platform {
                     .local_anchor1(local)
                     .local_anchor2(Vector::ZERO)
                     .motor_model(MotorModel::ForceBased)
-                    .motor_velocity(0.0, spec.motor_gain_n_m_s as f32)
-                    .motor_max_force(spec.motor_max_torque_n_m as f32)
+                    .motor_velocity(0.0, f32_of(spec.motor_gain_n_m_s))
+                    .motor_max_force(f32_of(spec.motor_max_torque_n_m))
                     .contacts_enabled(false),
             );
             wheels.push((wheel, collider, joint));
         }
-        let rc = spec.caster_radius_m as f32;
+        let rc = f32_of(spec.caster_radius_m);
         let mut casters = Vec::new();
         for along in [1.0_f32, -1.0] {
-            let local = Vector::new(along * spec.caster_offset_m as f32, 0.0, rc - r);
+            let local = Vector::new(along * f32_of(spec.caster_offset_m), 0.0, rc - r);
             let caster = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .pose(Pose::from_parts(pose * local, rotation))
@@ -137,7 +138,7 @@ impl Platform {
             let collider = world.insert_collider(
                 ColliderBuilder::ball(rc)
                     .density(0.0)
-                    .friction(spec.caster_friction as f32)
+                    .friction(f32_of(spec.caster_friction))
                     .collision_groups(roller_groups),
                 Some(caster),
             );
@@ -197,10 +198,10 @@ impl Platform {
         let body = &world.bodies[self.chassis];
         let p = body.translation();
         let forward = body.rotation() * Vector::X;
-        let theta = f64::from(forward.y.atan2(forward.x));
+        let theta = f64_of(forward.y.atan2(forward.x));
         let unwrapped =
             previous_theta_rad + dnmm_control::angle::wrap_to_pi(theta - previous_theta_rad);
-        [f64::from(p.x), f64::from(p.y), unwrapped]
+        [f64_of(p.x), f64_of(p.y), unwrapped]
     }
 
     /// (roll, pitch) of the chassis (rad): tilt of its left and forward axes out of level.
@@ -210,8 +211,8 @@ impl Platform {
         let left = *rot * Vector::Y;
         let forward = *rot * Vector::X;
         (
-            f64::from(left.z.clamp(-1.0, 1.0).asin()),
-            f64::from(forward.z.clamp(-1.0, 1.0).asin()),
+            f64_of(left.z.clamp(-1.0, 1.0).asin()),
+            f64_of(forward.z.clamp(-1.0, 1.0).asin()),
         )
     }
 
@@ -220,7 +221,7 @@ impl Platform {
     pub fn lateral_speed_m_s(&self, world: &PhysicsWorld) -> f64 {
         let body = &world.bodies[self.chassis];
         let left = *body.rotation() * Vector::Y;
-        f64::from(body.velocity_at_point(body.translation()).dot(left))
+        f64_of(body.velocity_at_point(body.translation()).dot(left))
     }
 
     /// Forward speed of M (m/s).
@@ -228,7 +229,7 @@ impl Platform {
     pub fn forward_speed_m_s(&self, world: &PhysicsWorld) -> f64 {
         let body = &world.bodies[self.chassis];
         let forward = *body.rotation() * Vector::X;
-        f64::from(body.velocity_at_point(body.translation()).dot(forward))
+        f64_of(body.velocity_at_point(body.translation()).dot(forward))
     }
 
     /// Contacts of the drive wheels with the ground.

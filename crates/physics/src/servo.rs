@@ -1,6 +1,7 @@
 //! The four actuators' drives: a PI velocity servo on one axis of a joint, as a real drive
 //! runs it, and the joint-angle encoder it reads.
 
+use crate::convert::{f32_of, f64_of};
 use rapier3d::prelude::*;
 
 /// A velocity-commanded servo on one axis of a joint: a PI velocity loop, as a real drive runs
@@ -94,8 +95,8 @@ impl Servo {
         if let Some(j) = world.impulse_joints.get_mut(self.joint, true) {
             j.data.set_motor_velocity(
                 self.axis,
-                (self.rate_cmd_rad_s + correction) as f32,
-                self.gain_n_m_s as f32,
+                f32_of(self.rate_cmd_rad_s + correction),
+                f32_of(self.gain_n_m_s),
             );
         }
     }
@@ -116,7 +117,7 @@ pub fn command_servos(servos: &mut [Servo], world: &mut PhysicsWorld, rates_rad_
 
 /// One update of a set of servos over the world's step; call before every physics step.
 pub fn step_servos(servos: &mut [Servo], world: &mut PhysicsWorld) {
-    let dt = f64::from(world.integration_parameters.dt);
+    let dt = f64_of(world.integration_parameters.dt);
     for servo in servos {
         servo.update(world, dt);
     }
@@ -137,5 +138,5 @@ pub fn joint_angle(world: &PhysicsWorld, joint: ImpulseJointHandle, axis: JointA
         JointAxis::AngZ => q.z,
         _ => q.x,
     };
-    f64::from(2.0 * c.atan2(q.w))
+    f64_of(2.0 * c.atan2(q.w))
 }

@@ -1,5 +1,6 @@
 //! The Rapier world with the solver settings rolling contacts need.
 
+use crate::convert::f32_of;
 use dnmm_mechanism::SolverSettings;
 use rapier3d::prelude::*;
 
@@ -7,14 +8,14 @@ use rapier3d::prelude::*;
 pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(
-        gravity_m_s2[0] as f32,
-        gravity_m_s2[1] as f32,
-        gravity_m_s2[2] as f32,
+        f32_of(gravity_m_s2[0]),
+        f32_of(gravity_m_s2[1]),
+        f32_of(gravity_m_s2[2]),
     );
     let p = &mut world.integration_parameters;
-    p.dt = settings.dt_s as f32;
+    p.dt = f32_of(settings.dt_s);
     p.num_solver_iterations = settings.substeps;
-    p.length_unit = settings.length_unit_m as f32;
+    p.length_unit = f32_of(settings.length_unit_m);
     // Point-like rolling contacts: one Coulomb cone each, no twist constraint.
     p.friction_model = FrictionModel::Coulomb;
     // A recycled contact rides with the rolling body for up to ~11°: refresh every step.
@@ -22,8 +23,8 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWo
     p.warmstart_joints = true;
     p.num_internal_pgs_iterations = settings.pgs_iterations;
     // Damping ratio as Rapier's default: overdamped contacts do not bounce.
-    p.contact_softness = SpringCoefficients::new(settings.contact_hz as f32, 10.0);
-    p.static_contact_softness = SpringCoefficients::new(2.0 * settings.contact_hz as f32, 10.0);
+    p.contact_softness = SpringCoefficients::new(f32_of(settings.contact_hz), 10.0);
+    p.static_contact_softness = SpringCoefficients::new(2.0 * f32_of(settings.contact_hz), 10.0);
     // Rapier caps the penetration-correcting velocity at 3 length units/s (3 cm/s here). A
     // contact whose load needs more bias than that to balance (measured: above ~500 N on the
     // 0.2 kg sine wheels, which the W1 bevel pair presses into the ball on top of their own

@@ -18,7 +18,7 @@
 
 use dnmm_mechanism::ArmSpec;
 use dnmm_mechanism::SolverSettings;
-use dnmm_physics::arm_rig::{ArmRig, sine_inputs};
+use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
 
 fn rms_deg(gravity_m_s2: f64) -> Vec<f64> {
     let mut rig = ArmRig::new(

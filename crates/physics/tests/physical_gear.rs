@@ -15,9 +15,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use dnmm_mechanism::SolverSettings;
-use dnmm_physics::rig::{GearRig, GearRigSpec, ratio_errors};
+use dnmm_physics::rigs::gear::{GearRig, GearRigSpec, ratio_errors};
 
-fn measure(load_n_m_s: f64, settings: &SolverSettings) -> dnmm_physics::rig::RatioErrors {
+fn measure(load_n_m_s: f64, settings: &SolverSettings) -> dnmm_physics::rigs::gear::RatioErrors {
     let spec = GearRigSpec {
         load_n_m_s,
         ..GearRigSpec::default()

@@ -1,7 +1,7 @@
 //! "Steer, then follow": arm path following that converges under actuator bounds (3 links).
 //!
 //! Why: under bounded inputs the paper's laws stall where K is singular and converge only from
-//! lucky starts (DESIGN.md §3). The arm is exactly steerable in closed form ([`crate::steer`]),
+//! lucky starts (docs/paper-conventions.md). The arm is exactly steerable in closed form ([`crate::steer`]),
 //! so the strategy first steers to a configuration on the path where the local law is well
 //! conditioned, then hands over to a Frenet law that only removes small errors:
 //! - with orientation: targets are the configurations with l_m = 0 and θ̃_m = 0 (per elbow

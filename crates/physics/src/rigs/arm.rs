@@ -8,6 +8,7 @@ use crate::arm::{Arm, ArmPlacement};
 use crate::engine::{ASSEMBLY_STEPS, chassis_from_k0};
 use crate::world::new_world;
 use dnmm_control::{ArmGeometry, ArmInput};
+use dnmm_ideal::Workspace;
 use dnmm_mechanism::{ArmSpec, Mount, PhysicalSpec, Robot, SolverSettings};
 use rapier3d::prelude::*;
 
@@ -23,13 +24,7 @@ pub struct ArmRig {
     ideal_rad: Vec<f64>,
     physical_rad: Vec<f64>,
     dt_s: f64,
-    scratch: Scratch,
-}
-
-/// RK4 stage slopes and the point a stage is evaluated at, kept between steps.
-struct Scratch {
-    k: [Vec<f64>; 4],
-    at: Vec<f64>,
+    rk4: Workspace,
 }
 
 impl ArmRig {
@@ -93,10 +88,7 @@ impl ArmRig {
             ideal_rad: q0_rad.to_vec(),
             physical_rad,
             dt_s: settings.dt_s,
-            scratch: Scratch {
-                k: std::array::from_fn(|_| vec![0.0; q0_rad.len()]),
-                at: vec![0.0; q0_rad.len()],
-            },
+            rk4: Workspace::new(q0_rad.len()),
         })
     }
 
@@ -107,19 +99,10 @@ impl ArmRig {
         self.arm.step_servos(&mut self.world);
         self.world.step();
         self.physical_rad = self.arm.joint_angles(&self.world, self.base);
-        // RK4 on scratch buffers: stage k is evaluated at q + c_k·h·k_{k−1}.
-        let h = self.dt_s;
-        let Scratch { k, at } = &mut self.scratch;
-        for (stage, c) in [0.0, 0.5, 0.5, 1.0].into_iter().enumerate() {
-            for i in 0..at.len() {
-                let slope = if stage == 0 { 0.0 } else { k[stage - 1][i] };
-                at[i] = self.ideal_rad[i] + c * h * slope;
-            }
-            self.geometry.joint_rates(at, input, &mut k[stage]);
-        }
-        for (i, q) in self.ideal_rad.iter_mut().enumerate() {
-            *q += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-        }
+        let geometry = &self.geometry;
+        self.rk4.rk4(&mut self.ideal_rad, self.dt_s, |q, dq| {
+            geometry.joint_rates(q, input, dq);
+        });
     }
 
     /// Joint angles of the physical arm (rad).

@@ -8,6 +8,7 @@
 //! ω_sin = −ω_in (r_in/r_out) sin φ, ω_cos = −ω_in (r_in/r_out) cos φ.
 
 use crate::contact::{ContactReading, contact_reading, relative_spin};
+use crate::convert::{f32_of, f64_of};
 use crate::world::new_world;
 use dnmm_mechanism::SolverSettings;
 use rapier3d::prelude::*;
@@ -76,8 +77,8 @@ pub struct GearRig {
 
 /// Mass properties of a small solid sphere-like part.
 fn small_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = (0.4 * kg * radius_m * radius_m) as f32;
-    MassProperties::new(Vector::ZERO, kg as f32, Vector::new(i, i, i))
+    let i = f32_of(0.4 * kg * radius_m * radius_m);
+    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
 }
 
 impl GearRig {
@@ -86,11 +87,11 @@ impl GearRig {
     pub fn new(spec: GearRigSpec, settings: &SolverSettings) -> Self {
         let mut world = new_world(settings, [0.0; 3]);
         let (rb, ri, ro) = (
-            spec.ball_radius_m as f32,
-            spec.input_radius_m as f32,
-            spec.output_radius_m as f32,
+            f32_of(spec.ball_radius_m),
+            f32_of(spec.input_radius_m),
+            f32_of(spec.output_radius_m),
         );
-        let mu = spec.friction as f32;
+        let mu = f32_of(spec.friction);
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let carrier = world.insert_body(
             RigidBodyBuilder::dynamic()
@@ -102,7 +103,7 @@ impl GearRig {
             carrier,
             RevoluteJointBuilder::new(Vector::Z)
                 .motor_model(MotorModel::ForceBased)
-                .motor_velocity(spec.carrier_rad_s as f32, 100.0)
+                .motor_velocity(f32_of(spec.carrier_rad_s), 100.0)
                 .contacts_enabled(false),
         );
         let ball = world.insert_body(
@@ -121,8 +122,8 @@ impl GearRig {
             SphericalJointBuilder::new().contacts_enabled(false),
         );
 
-        let k = spec.spring_n_m as f32;
-        let rest = -(spec.preload_n / spec.spring_n_m) as f32;
+        let k = f32_of(spec.spring_n_m);
+        let rest = -f32_of(spec.preload_n / spec.spring_n_m);
         let wheel = |world: &mut PhysicsWorld,
                      parent: RigidBodyHandle,
                      center: Vector,
@@ -149,7 +150,7 @@ impl GearRig {
             let w = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .translation(center)
-                    .additional_mass_properties(small_mass(spec.wheel_kg, f64::from(r)))
+                    .additional_mass_properties(small_mass(spec.wheel_kg, f64_of(r)))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );
@@ -183,7 +184,7 @@ impl GearRig {
             input_wheel,
             RevoluteJointBuilder::new(Vector::X)
                 .motor_model(MotorModel::ForceBased)
-                .motor_velocity(spec.input_rad_s as f32, 10.0)
+                .motor_velocity(f32_of(spec.input_rad_s), 10.0)
                 .contacts_enabled(false),
         );
         for (mount, w, axis) in [
@@ -196,7 +197,7 @@ impl GearRig {
                 // any c), not an actuator.
                 j = j
                     .motor_model(MotorModel::ForceBased)
-                    .motor_velocity(0.0, spec.load_n_m_s as f32);
+                    .motor_velocity(0.0, f32_of(spec.load_n_m_s));
             }
             world.insert_impulse_joint(mount, w, j);
         }
@@ -232,7 +233,7 @@ impl GearRig {
     pub fn carrier_angle_rad(&self) -> f64 {
         let q = self.world.bodies[self.carrier].rotation();
         let (axis, angle) = q.to_axis_angle();
-        f64::from(angle * axis.z.signum())
+        f64_of(angle * axis.z.signum())
     }
 
     /// Input wheel rate relative to its mount (rad/s).
@@ -304,7 +305,7 @@ pub struct RatioErrors {
 /// Runs the stand to `end_s`, measuring from `settle_s` on: each output's speed against the
 /// rolling prediction at the same instant (angle and input rate read after the same step).
 pub fn ratio_errors(rig: &mut GearRig, settle_s: f64, end_s: f64) -> RatioErrors {
-    let dt = f64::from(rig.world.integration_parameters.dt);
+    let dt = f64_of(rig.world.integration_parameters.dt);
     let steps = (end_s / dt).round() as u64;
     let (mut sum, mut worst, mut n, mut min_force) = (0.0, 0.0_f64, 0_u64, f64::INFINITY);
     let ratio = rig.spec.input_radius_m / rig.spec.output_radius_m;
