@@ -35,6 +35,7 @@ use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
 use crate::convert::{from_rapier_pose, to_rapier};
 use crate::servo::Servo;
+use crate::world::sphere_mass;
 use dnmm_mechanism::{ArmSpec, Robot};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -132,11 +133,6 @@ fn shaft_mass(kg: f64, length_m: f64, radius_m: f64, axis: Vector3<f64>) -> Mass
     mp.principal_inertia_local_frame =
         Rotation::from_xyzw(f32_of(rot.i), f32_of(rot.j), f32_of(rot.k), f32_of(rot.w));
     mp
-}
-
-fn part_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = f32_of(0.4 * kg * radius_m * radius_m);
-    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
 }
 
 struct Builder<'w> {
@@ -252,7 +248,7 @@ impl Builder<'_> {
         let mount = self.body(
             format!("{name} mount"),
             &pose,
-            part_mass(self.spec.mount_mass_kg, 0.03),
+            sphere_mass(self.spec.mount_mass_kg, 0.03),
         );
         let basis = UnitQuaternion::rotation_between(&Vector3::x(), &dir_link.normalize())
             .unwrap_or_else(|| {
@@ -491,7 +487,7 @@ impl Arm {
             let ball = b.body(
                 format!("gear {gear} ball"),
                 &ball_pose,
-                part_mass(spec.part_mass_kg * 4.0, rb),
+                sphere_mass(spec.part_mass_kg * 4.0, rb),
             );
             // Gear 1's ball is held by the base; later balls ride a carrier that a spring
             // pushes along the joint axis into the input wheel above them (the cosine shaft
@@ -535,7 +531,7 @@ impl Arm {
                     (placement.base_from_k0 * Point3::from(gl.input_in_joint_m)).coords,
                     placement.base_from_k0.rotation * es,
                     (placement.base_from_k0.rotation * nz, -fg),
-                    part_mass(spec.part_mass_kg, r_iw),
+                    sphere_mass(spec.part_mass_kg, r_iw),
                 );
                 let c = b.sphere(wheel, Vector3::zeros(), r_iw, group_in);
                 if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
@@ -577,7 +573,7 @@ impl Arm {
                 gl.sine_in_link_m,
                 gl.sine_axis,
                 (es, -fg),
-                part_mass(spec.part_mass_kg, r_os),
+                sphere_mass(spec.part_mass_kg, r_os),
             );
             let ow_s_collider = b.sphere(ow_s, Vector3::zeros(), r_os, group_s | group_w1);
             b.contacts.push(MechanismContact {

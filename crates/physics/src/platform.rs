@@ -9,6 +9,7 @@
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
 use crate::servo::Servo;
+use crate::world::sphere_mass;
 use dnmm_mechanism::PlatformSpec;
 use nalgebra::Vector3;
 use rapier3d::prelude::*;
@@ -42,11 +43,6 @@ pub struct Platform {
 pub const GROUND_GROUP: Group = Group::GROUP_1;
 /// Collision group of the parts that roll on the ground.
 pub const ROLLER_GROUP: Group = Group::GROUP_2;
-
-fn sphere_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = f32_of(0.4 * kg * radius_m * radius_m);
-    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
-}
 
 impl Platform {
     /// Builds the ground and the platform with M at (x, y) heading θ.

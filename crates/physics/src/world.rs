@@ -33,3 +33,10 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWo
     p.normalized_max_corrective_velocity = 30.0;
     world
 }
+
+/// Mass properties of a solid sphere of `kg` and `radius_m` about its centre (I = 2/5 m r²).
+#[must_use]
+pub fn sphere_mass(kg: f64, radius_m: f64) -> MassProperties {
+    let i = f32_of(0.4 * kg * radius_m * radius_m);
+    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
+}

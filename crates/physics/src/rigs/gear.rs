@@ -10,6 +10,7 @@
 use crate::contact::{ContactReading, contact_reading, relative_spin};
 use crate::convert::{f32_of, f64_of};
 use crate::world::new_world;
+use crate::world::sphere_mass;
 use dnmm_mechanism::SolverSettings;
 use rapier3d::prelude::*;
 
@@ -75,11 +76,6 @@ pub struct GearRig {
     steps: u64,
 }
 
-/// Mass properties of a small solid sphere-like part.
-fn small_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = f32_of(0.4 * kg * radius_m * radius_m);
-    MassProperties::new(Vector::ZERO, f32_of(kg), Vector::new(i, i, i))
-}
 
 impl GearRig {
     /// Builds the stand.
@@ -95,7 +91,7 @@ impl GearRig {
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let carrier = world.insert_body(
             RigidBodyBuilder::dynamic()
-                .additional_mass_properties(small_mass(0.5, 0.05))
+                .additional_mass_properties(sphere_mass(0.5, 0.05))
                 .can_sleep(false),
         );
         world.insert_impulse_joint(
@@ -108,7 +104,7 @@ impl GearRig {
         );
         let ball = world.insert_body(
             RigidBodyBuilder::dynamic()
-                .additional_mass_properties(small_mass(spec.ball_kg, spec.ball_radius_m))
+                .additional_mass_properties(sphere_mass(spec.ball_kg, spec.ball_radius_m))
                 .allow_fast_rotation(true)
                 .can_sleep(false),
         );
@@ -132,7 +128,7 @@ impl GearRig {
             let mount = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .translation(center)
-                    .additional_mass_properties(small_mass(0.01, 0.01))
+                    .additional_mass_properties(sphere_mass(0.01, 0.01))
                     .can_sleep(false),
             );
             // The spring pushes the mount along `push_dir` (towards the ball); x = 0 is touching.
@@ -150,7 +146,7 @@ impl GearRig {
             let w = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .translation(center)
-                    .additional_mass_properties(small_mass(spec.wheel_kg, f64_of(r)))
+                    .additional_mass_properties(sphere_mass(spec.wheel_kg, f64_of(r)))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );
