@@ -76,7 +76,6 @@ pub struct GearRig {
     steps: u64,
 }
 
-
 impl GearRig {
     /// Builds the stand.
     #[must_use]
