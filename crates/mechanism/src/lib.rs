@@ -13,6 +13,8 @@ mod layout;
 mod spec;
 mod validate;
 
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+
 pub use error::MechanismError;
 pub use layout::{ArmLayout, CosineShaft, GearLayout, rolling_ratio};
 pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
@@ -25,6 +27,23 @@ pub struct Mount {
     pub forward_m: f64,
     /// Above the ground (m).
     pub height_m: f64,
+}
+
+impl Mount {
+    /// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at
+    /// the mount point; the chassis origin is M at the height of wheels of `wheel_radius_m`.
+    #[must_use]
+    pub fn chassis_from_k0(&self, wheel_radius_m: f64) -> Isometry3<f64> {
+        let rot = UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
+            Vector3::x(),
+            Vector3::z(),
+            -Vector3::y(),
+        ]));
+        Isometry3::from_parts(
+            Translation3::new(self.forward_m, 0.0, self.height_m - wheel_radius_m),
+            rot,
+        )
+    }
 }
 
 /// A validated robot: its description, the arm's links and mount, and the layout they give.

@@ -14,8 +14,7 @@ use dnmm_control::{Command, PlatformPose, Sensors};
 use dnmm_engine::{
     Diagnostic, DiagnosticKind, Engine, EngineError, EngineKind, Pose3, Shape, VisualBody,
 };
-use dnmm_mechanism::{Mount, Robot};
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use dnmm_mechanism::Robot;
 use rapier3d::prelude::*;
 
 /// Physics steps of the assembly phase (preloads settle with the passive joints clamped) that
@@ -51,21 +50,6 @@ pub struct PhysicalEngine {
 /// ~60 nm, for the parts around it) and the shift is added to `origin_m` in f64. The ground is
 /// a fixed, uniform slab and stays.
 pub const RECENTER_M: f32 = 0.5;
-
-/// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at the
-/// mount point (the chassis origin is M at wheel-axle height).
-#[must_use]
-pub fn chassis_from_k0(mount: &Mount, wheel_radius_m: f64) -> Isometry3<f64> {
-    let rot = UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
-        Vector3::x(),
-        Vector3::z(),
-        -Vector3::y(),
-    ]));
-    Isometry3::from_parts(
-        Translation3::new(mount.forward_m, 0.0, mount.height_m - wheel_radius_m),
-        rot,
-    )
-}
 
 fn snake(name: &str) -> String {
     let mut out = String::new();
@@ -112,7 +96,7 @@ impl PhysicalEngine {
         );
         let placement = ArmPlacement {
             base: platform.chassis,
-            base_from_k0: chassis_from_k0(&robot.mount(), spec.platform.wheel_radius_m),
+            base_from_k0: robot.mount().chassis_from_k0(spec.platform.wheel_radius_m),
             joints_rad: joints_rad.to_vec(),
         };
         let mut arm = Arm::build(&mut world, &robot, &placement);

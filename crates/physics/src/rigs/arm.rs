@@ -5,7 +5,7 @@
 
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
-use crate::engine::{ASSEMBLY_STEPS, chassis_from_k0};
+use crate::engine::ASSEMBLY_STEPS;
 use crate::world::new_world;
 use dnmm_control::{ArmGeometry, ArmInput};
 use dnmm_ideal::Workspace;
@@ -67,7 +67,7 @@ impl ArmRig {
         let base =
             world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
         // K_0 at the base body's origin, oriented as on the chassis.
-        let base_from_k0 = chassis_from_k0(&mount, 0.0);
+        let base_from_k0 = mount.chassis_from_k0(0.0);
         let mut arm = Arm::build(
             &mut world,
             &robot,
