@@ -10,6 +10,9 @@ use std::process::ExitCode;
 /// Builds the physical robot of the scenario and prints what it is made of.
 pub fn inspect(args: &ScenarioArgs, json: bool) -> Result<ExitCode, Failure> {
     let session = args.session(Engines::Physical)?;
+    for w in &session.built().warnings {
+        eprintln!("warning: {w}");
+    }
     let Some(engine) = session.physical() else {
         return Err(crate::exit::input(anyhow::anyhow!(
             "the scenario has no physical robot"

@@ -187,6 +187,9 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
         };
         let mut session = scenario_args.session(Engines::Both)?;
         let name = session.name().to_owned();
+        for w in &session.built().warnings {
+            eprintln!("warning: {name}: {w}");
+        }
         let with_orientation = matches!(
             session.built().controller.arm_law(),
             dnmm_control::ArmLaw::Orientation { .. }

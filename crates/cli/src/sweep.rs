@@ -184,10 +184,16 @@ struct Outcome {
 /// and path (each takes a fraction of a second to compute).
 type Tables = Mutex<Vec<Arc<EntryTable>>>;
 
+/// The distinct warnings of the sweep's runs, printed once at the end.
+type Warnings = Mutex<std::collections::BTreeSet<String>>;
+
+/// Most distinct warnings a sweep prints.
+const MAX_WARNINGS: usize = 5;
+
 fn simulate(
     base: &ScenarioArgs,
     choice: EngineChoice,
-    tables: &Tables,
+    (tables, warnings): (&Tables, &Warnings),
 ) -> Result<Vec<Outcome>, String> {
     let failure = |f: Failure| format!("{:#}", f.error);
     let (name, scenario) = base.load().map_err(failure)?;
@@ -195,6 +201,9 @@ fn simulate(
     let mut session = base
         .session_of(&name, scenario, choice.engines(), &known)
         .map_err(failure)?;
+    if let Ok(mut seen) = warnings.lock() {
+        seen.extend(session.built().warnings.iter().cloned());
+    }
     if let (Some(table), Ok(mut shared)) = (session.entry_table(), tables.lock())
         && !shared.iter().any(|t| Arc::ptr_eq(t, &table))
     {
@@ -416,6 +425,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     });
     let next = AtomicUsize::new(0);
     let tables: Tables = Mutex::new(Vec::new());
+    let warnings: Warnings = Mutex::new(std::collections::BTreeSet::new());
     let (tx, rx) = mpsc::channel::<(usize, Vec<Row>)>();
     let started = std::time::Instant::now();
     let mut failed = 0usize;
@@ -424,7 +434,8 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let written: Result<(), Failure> = std::thread::scope(|scope| {
         for _ in 0..jobs {
             let tx = tx.clone();
-            let (next, runs, base, engine, tables) = (&next, &runs, &base, args.engine, &tables);
+            let (next, runs, base, engine) = (&next, &runs, &base, args.engine);
+            let shared = (&tables, &warnings);
             scope.spawn(move || {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
@@ -433,7 +444,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
                     run_args.overrides = run.iter().map(|(k, v)| format!("{k}={v}")).collect();
                     let t0 = std::time::Instant::now();
                     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        simulate(&run_args, engine, tables)
+                        simulate(&run_args, engine, shared)
                     }))
                     .unwrap_or_else(|p| {
                         let what = p
@@ -476,6 +487,16 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         bar.finish_and_clear();
     }
     written?;
+    let warnings = warnings.into_inner().unwrap_or_default();
+    for w in warnings.iter().take(MAX_WARNINGS) {
+        eprintln!("warning: {w}");
+    }
+    if warnings.len() > MAX_WARNINGS {
+        eprintln!(
+            "warning: … and {} more distinct warnings",
+            warnings.len() - MAX_WARNINGS
+        );
+    }
     if !args.quiet {
         println!(
             "{} row(s): {converged} converged, {failed} failed runs; wall time {:.2} s; wrote {}",

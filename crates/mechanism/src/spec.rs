@@ -182,7 +182,7 @@ pub struct ArmSpec {
     pub spring_n_m: f64,
     /// Friction coefficient of the transmission contacts.
     pub friction: f64,
-    /// Mass of each ball, wheel and shaft (kg).
+    /// Mass of each wheel (kg); a ball weighs 4 and a shaft 3 of these.
     pub part_mass_kg: f64,
     /// Mass of each spring mount (kg).
     pub mount_mass_kg: f64,

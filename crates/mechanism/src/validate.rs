@@ -55,10 +55,16 @@ impl Range {
         if self.contains(v) {
             Ok(())
         } else {
+            let unit = unit_of(field);
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
             Err(MechanismError::invalid(
                 field,
                 v,
-                format!("must be in {self}"),
+                format!("must be in {self}{unit}"),
             ))
         }
     }
@@ -67,9 +73,43 @@ impl Range {
 impl std::fmt::Display for Range {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let open = if self.lo_open { '(' } else { '[' };
-        write!(f, "{open}{}, {}]", self.lo, self.hi)
+        write!(f, "{open}{}, {}]", short(self.lo), short(self.hi))
     }
 }
+
+/// A bound as a user writes it: `1e6`, not `1000000`.
+fn short(v: f64) -> String {
+    if v.abs() >= 1e4 {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// The unit a field's name ends in (`_m_s` → m/s), for messages.
+fn unit_of(field: &str) -> &'static str {
+    const UNITS: [(&str, &str); 11] = [
+        ("_n_m_rad", "N·m/rad"),
+        ("_n_m_s", "N·m·s/rad"),
+        ("_n_m", "N·m"),
+        ("_m_s2", "m/s²"),
+        ("_rad_s", "rad/s"),
+        ("_m_s", "m/s"),
+        ("_kg", "kg"),
+        ("_hz", "Hz"),
+        ("_n", "N"),
+        ("_s", "s"),
+        ("_m", "m"),
+    ];
+    let name = field.split('[').next().unwrap_or(field);
+    UNITS
+        .iter()
+        .find(|(suffix, _)| name.ends_with(suffix))
+        .map_or("", |(_, unit)| unit)
+}
+
+/// Smallest rolling part the layout may size (m).
+const MIN_WHEEL_RADIUS_M: f64 = 1e-3;
 
 /// Most counts of solver iterations a run may ask for.
 const MAX_ITERATIONS: usize = 1000;
@@ -263,6 +303,26 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
                 "with ball radius {} m the cosine shaft cannot reach the next ball on link {} ({l} m)",
                 a.ball_radius_m,
                 i + 1
+            ),
+        ));
+    }
+
+    // Later cosine wheels are sized by the common δ: r_OWc,i = l_i sin δ − r_b must leave a wheel.
+    let sin_delta = offset / link_lengths_m.first().copied().unwrap_or(1.0);
+    if let Some((i, l)) = link_lengths_m
+        .iter()
+        .enumerate()
+        .take(gears.saturating_sub(1))
+        .skip(1)
+        .find(|(_, l)| **l * sin_delta - a.ball_radius_m < MIN_WHEEL_RADIUS_M)
+    {
+        return Err(MechanismError::invalid(
+            format!("links[{i}]"),
+            l,
+            format!(
+                "too short for its cosine wheel: at the common δ (sin δ = {sin_delta:.4}, set by \
+                 link 1) its radius l sin δ − r_b would be {:.4} m",
+                l * sin_delta - a.ball_radius_m
             ),
         ));
     }

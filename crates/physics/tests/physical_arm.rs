@@ -4,7 +4,7 @@
 //! contacts, so the joint-angle difference measures how well Rapier realizes the ball gears.
 //!
 //! At the accurate solver setting (`SolverSettings::accurate()`: dt = 0.5 ms, 16 substeps, 2 PGS
-//! iterations; the README's accuracy-against-cost table) the 1° RMS per joint is met with
+//! iterations; docs/physical-robot.md) the 1° RMS per joint is met with
 //! gravity off (measured 0.04°, 0.75°, 0.54°), and with gravity on the stated figure is 1.2°
 //! (measured 0.13°, 0.91°, 0.92°: the preload springs and servos hold the arm's weight with
 //! little sag). The default setting (1 ms, 8, 8) is faster and looser (0.04°, 1.37°, 2.59°);

@@ -442,9 +442,8 @@ const WEIGHTLESS_M_S2: f64 = 1.0;
 pub struct Built {
     /// The engines it was built for.
     pub engines: Engines,
-    /// The physical robot's validated description: present when a physical engine runs or
-    /// the gear ratios come from its geometry.
-    pub robot: Option<Robot>,
+    /// The physical robot's validated description.
+    pub robot: Robot,
     /// The gear ratios a_2..a_n the controller uses.
     pub gear_ratios: Vec<f64>,
     /// The controller, shared by every engine of the run.
@@ -746,15 +745,15 @@ impl Scenario {
 }
 
 impl Scenario {
-    /// The robot (when `engines` or the ratios need it) and the gear ratios the controller
-    /// uses: a physical run's are always the geometry's, said aloud when a listed value
-    /// differs; listed values are checked in any case.
+    /// The robot and the gear ratios the controller uses: a physical run's are always the
+    /// geometry's, said aloud when a listed value differs; listed values are checked in any
+    /// case, and so is the physical section (the ideal twin is drawn with its dimensions).
     fn gear_ratios(
         &self,
         file: &str,
         engines: Engines,
         warnings: &mut Vec<String>,
-    ) -> Result<(Option<Robot>, Vec<f64>), ScenarioError> {
+    ) -> Result<(Robot, Vec<f64>), ScenarioError> {
         let cx = Ctx { file };
         let listed = match &self.arm.gear_ratios {
             GearRatios::Listed(v) => {
@@ -764,11 +763,7 @@ impl Scenario {
             }
             GearRatios::From(_) => None,
         };
-        let robot = if engines.physical() || listed.is_none() {
-            Some(self.robot(file)?)
-        } else {
-            None
-        };
+        let robot = self.robot(file)?;
         if engines.physical() {
             let g = self.physical.gravity_m_s2;
             if g < WEIGHTLESS_M_S2 {
@@ -779,9 +774,9 @@ impl Scenario {
                 ));
             }
         }
-        let ratios = match (&robot, listed) {
-            (Some(r), Some(v)) if engines.physical() => {
-                let geometry = r.gear_ratios();
+        let geometry = robot.gear_ratios();
+        let ratios = match listed {
+            Some(v) if engines.physical() => {
                 if v != geometry {
                     warnings.push(format!(
                         "arm.gear_ratios = {v:?} differs from the physical robot's geometry \
@@ -791,9 +786,8 @@ impl Scenario {
                 }
                 geometry
             }
-            (_, Some(v)) => v,
-            (Some(r), None) => r.gear_ratios(),
-            (None, None) => Vec::new(),
+            Some(v) => v,
+            None => geometry,
         };
         Ok((robot, ratios))
     }

@@ -14,13 +14,20 @@ impl Scenario {
     /// A value out of its range, parts that do not fit the links, or a control period that is
     /// not a whole number of physics steps; each names the file and the field.
     pub fn robot(&self, file: &str) -> Result<Robot, ScenarioError> {
+        let mount = Mount {
+            forward_m: self.arm.mount_m[0],
+            height_m: self.arm.mount_m[1],
+        };
+        let robot = Robot::new(
+            self.physical.clone(),
+            self.arm.link_lengths_m.clone(),
+            mount,
+        )
+        .map_err(|e| from_mechanism(file, e))?;
         let dt_s = self.physical.solver.dt_s;
         let period_s = self.simulation.control_period_s;
         let ratio = period_s / dt_s;
-        if dt_s > 0.0
-            && dt_s.is_finite()
-            && ((ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) || ratio.round() < 1.0)
-        {
+        if (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) || ratio.round() < 1.0 {
             return Err(ScenarioError::Invalid {
                 file: file.to_owned(),
                 field: "physical.solver.dt_s".to_owned(),
@@ -30,16 +37,7 @@ impl Scenario {
                 ),
             });
         }
-        let mount = Mount {
-            forward_m: self.arm.mount_m[0],
-            height_m: self.arm.mount_m[1],
-        };
-        Robot::new(
-            self.physical.clone(),
-            self.arm.link_lengths_m.clone(),
-            mount,
-        )
-        .map_err(|e| from_mechanism(file, e))
+        Ok(robot)
     }
 }
 

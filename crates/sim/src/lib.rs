@@ -145,13 +145,14 @@ impl Session {
         } else {
             None
         };
-        let physical = match (&built.robot, engines.physical()) {
-            (Some(robot), true) => Some(PhysicalEngine::new(
-                robot.clone(),
+        let physical = if engines.physical() {
+            Some(PhysicalEngine::new(
+                built.robot.clone(),
                 built.initial_pose,
                 &built.initial_joints_rad,
-            )?),
-            _ => None,
+            )?)
+        } else {
+            None
         };
         Ok(Self {
             name: name.to_owned(),
