@@ -209,7 +209,7 @@ fn bad_scenario_files_are_rejected_with_file_field_and_value() {
                     "initial_joints_rad = [0.0, 0.6732, -1.0471975511965976]",
                     "initial_joints_rad = [0.5]",
                 ),
-            vec!["one-link.toml", "arm.link_lengths_m", "n ≥ 2"],
+            vec!["one-link.toml", "arm.link_lengths_m", "[2, 64] links"],
         ),
         (
             "joints.toml",

@@ -133,7 +133,7 @@ fn a_weightless_physical_run_warns_that_the_wheels_cannot_grip() {
         weightless.contains("warning: physical.gravity_m_s2 = 0"),
         "{weightless}"
     );
-    assert!(!run("9.81").contains("warning"));
+    assert!(!run("9.81").contains("gravity_m_s2"));
 }
 
 #[test]

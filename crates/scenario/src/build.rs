@@ -765,6 +765,7 @@ impl Scenario {
         };
         let robot = self.robot(file)?;
         if engines.physical() {
+            self.check_physics_steps(file)?;
             let g = self.physical.gravity_m_s2;
             if g < WEIGHTLESS_M_S2 {
                 warnings.push(format!(

@@ -7,12 +7,12 @@ use crate::types::Scenario;
 use dnmm_mechanism::{MechanismError, Mount, Robot};
 
 impl Scenario {
-    /// Checks the `[physical]` section against the rest of the file and builds the robot's
+    /// Checks the `[physical]` section against the arm's links and mount and builds the robot's
     /// validated description.
     ///
     /// # Errors
-    /// A value out of its range, parts that do not fit the links, or a control period that is
-    /// not a whole number of physics steps; each names the file and the field.
+    /// A value out of its range, or parts that do not fit the links; each names the file and
+    /// the field.
     pub fn robot(&self, file: &str) -> Result<Robot, ScenarioError> {
         let mount = Mount {
             forward_m: self.arm.mount_m[0],
@@ -24,6 +24,15 @@ impl Scenario {
             mount,
         )
         .map_err(|e| from_mechanism(file, e))?;
+        Ok(robot)
+    }
+
+    /// Checks that the control period is a whole number of physics steps, as a physical run
+    /// needs.
+    ///
+    /// # Errors
+    /// A period that is not.
+    pub fn check_physics_steps(&self, file: &str) -> Result<(), ScenarioError> {
         let dt_s = self.physical.solver.dt_s;
         let period_s = self.simulation.control_period_s;
         let ratio = period_s / dt_s;
@@ -37,7 +46,7 @@ impl Scenario {
                 ),
             });
         }
-        Ok(robot)
+        Ok(())
     }
 }
 
