@@ -20,9 +20,9 @@ pub enum Command {
     /// Run a scenario (the default command: `dnmm` alone runs the built-in paper scenario).
     Run(RunArgs),
     /// Run the paper's experiments on both engines and write figures 6–13 and a table.
-    Report(crate::report::ReportArgs),
+    Report(ReportArgs),
     /// Run a scenario many times over a grid or random draws of fields; one summary row per run.
-    Sweep(crate::sweep::SweepArgs),
+    Sweep(SweepArgs),
     /// Check a scenario file (and overrides) without running it.
     Check(ScenarioArgs),
     /// List the physical scene: bodies, joints, colliders, contacts, actuators, springs, a_i.
@@ -100,6 +100,64 @@ pub struct RunArgs {
     /// Write one CSV row per control tick to this file.
     #[arg(long, value_name = "OUT.csv")]
     pub(crate) csv: Option<PathBuf>,
+    /// Print only errors and warnings.
+    #[arg(long, short)]
+    pub(crate) quiet: bool,
+}
+
+/// Arguments of `dnmm report`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReportArgs {
+    /// Directory for the figures (SVG) and `report.md`.
+    #[arg(long, value_name = "DIR")]
+    pub(crate) out: PathBuf,
+    /// Scenarios to run (files or built-in names), comma-separated.
+    #[arg(
+        long,
+        value_name = "A,B",
+        value_delimiter = ',',
+        default_value = "bounded-orientation,bounded-no-orientation"
+    )]
+    pub(crate) scenarios: Vec<String>,
+    /// Override `simulation.duration_s` of every scenario (s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub(crate) duration: Option<f64>,
+    /// Override a field of every scenario (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(crate) overrides: Vec<String>,
+    /// Print only errors and warnings.
+    #[arg(long, short)]
+    pub(crate) quiet: bool,
+}
+
+/// Arguments of `dnmm sweep`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// Scenario TOML file, or the name of a built-in scenario. Default: paper-orientation.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) scenario: Option<String>,
+    /// A swept field: `KEY=V1,V2,…` (every value; with several keys, every combination) or,
+    /// with `--draws`, `KEY=LO..HI` (uniform). One value is a plain override. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUES")]
+    pub(crate) sets: Vec<String>,
+    /// Instead of the grid, N seeded random draws: a range is drawn uniformly, a list picks one.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub(crate) draws: Option<u64>,
+    /// Seed of the draws (run k uses seed and k, whatever the order runs finish in).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// Engine(s) each run drives.
+    #[arg(long, value_enum, default_value_t = EngineChoice::Ideal)]
+    pub(crate) engine: EngineChoice,
+    /// Runs at once (default: every core).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub(crate) jobs: Option<u64>,
+    /// Override `simulation.duration_s` of every run (s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub(crate) duration: Option<f64>,
+    /// Summary CSV, one row per run and engine.
+    #[arg(long, value_name = "OUT.csv")]
+    pub(crate) out: PathBuf,
     /// Print only errors and warnings.
     #[arg(long, short)]
     pub(crate) quiet: bool,

@@ -4,40 +4,14 @@
 //! Markdown table: final errors, convergence times, mean ṡ, peak inputs, slip, the RMS
 //! difference between the physical and the ideal error curves, and the real-time factor.
 
-use crate::args::ScenarioArgs;
+use crate::args::{ReportArgs, ScenarioArgs};
 use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
 use dnmm_engine::{Criteria, EngineInfo, FanOut, SinkError, Summary, SummarySink, Tick, TickSink};
 use dnmm_report::{Figure, Series, markdown_table, render_svg, rms_difference};
 use dnmm_scenario::Engines;
 use std::fmt::Write as _;
-use std::path::PathBuf;
 use std::process::ExitCode;
-
-/// Arguments of `dnmm report`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct ReportArgs {
-    /// Directory for the figures (SVG) and `report.md`.
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
-    /// Scenarios to run (files or built-in names), comma-separated.
-    #[arg(
-        long,
-        value_name = "A,B",
-        value_delimiter = ',',
-        default_value = "bounded-orientation,bounded-no-orientation"
-    )]
-    scenarios: Vec<String>,
-    /// Override `simulation.duration_s` of every scenario (s).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    duration: Option<f64>,
-    /// Override a field of every scenario (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    overrides: Vec<String>,
-    /// Print only errors and warnings.
-    #[arg(long, short)]
-    quiet: bool,
-}
 
 /// One sample of the quantities the figures show.
 #[derive(Clone, Copy, Debug, Default)]

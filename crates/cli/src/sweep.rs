@@ -3,7 +3,7 @@
 //! that fails (bad override, divergence, even a panic) is a row with its reason, never a crash
 //! of the sweep; rows are written in run order and flushed as they complete.
 
-use crate::args::{EngineChoice, ScenarioArgs};
+use crate::args::{EngineChoice, ScenarioArgs, SweepArgs};
 use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
 use dnmm_control::EntryTable;
@@ -11,44 +11,10 @@ use dnmm_engine::{Criteria, EngineReport, Summary, SummarySink, TickSink};
 use dnmm_sim::SplitMix64;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, IsTerminal, Write};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
-
-/// Arguments of `dnmm sweep`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct SweepArgs {
-    /// Scenario TOML file, or the name of a built-in scenario. Default: paper-orientation.
-    #[arg(long, value_name = "FILE")]
-    scenario: Option<String>,
-    /// A swept field: `KEY=V1,V2,…` (every value; with several keys, every combination) or,
-    /// with `--draws`, `KEY=LO..HI` (uniform). One value is a plain override. Repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUES")]
-    sets: Vec<String>,
-    /// Instead of the grid, N seeded random draws: a range is drawn uniformly, a list picks one.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    draws: Option<u64>,
-    /// Seed of the draws (run k uses seed and k, whatever the order runs finish in).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Engine(s) each run drives.
-    #[arg(long, value_enum, default_value_t = EngineChoice::Ideal)]
-    engine: EngineChoice,
-    /// Runs at once (default: every core).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    jobs: Option<u64>,
-    /// Override `simulation.duration_s` of every run (s).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    duration: Option<f64>,
-    /// Summary CSV, one row per run and engine.
-    #[arg(long, value_name = "OUT.csv")]
-    out: PathBuf,
-    /// Print only errors and warnings.
-    #[arg(long, short)]
-    quiet: bool,
-}
 
 /// The values one key takes.
 #[derive(Clone, Debug, PartialEq)]
