@@ -82,7 +82,7 @@ impl Servo {
     /// setpoint and writes the motor's target rate.
     pub fn update(&mut self, world: &mut PhysicsWorld, dt_s: f64) {
         let raw = joint_angle(world, self.joint, self.axis);
-        self.angle_rad += wrap_to_pi(raw - self.last_raw_rad);
+        self.angle_rad += dnmm_control::angle::wrap_to_pi(raw - self.last_raw_rad);
         self.last_raw_rad = raw;
         self.setpoint_rad += self.rate_cmd_rad_s * dt_s;
         let mut correction = 0.0;
@@ -100,11 +100,6 @@ impl Servo {
             );
         }
     }
-}
-
-fn wrap_to_pi(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor()
 }
 
 /// Commands a set of servos (one rate each, rad/s); takes effect at once.
