@@ -30,4 +30,6 @@ pub use error::ControlError;
 pub use limits::ActuatorLimits;
 pub use path::{Circle, Composite, Line, Path, PathFrame, Projection, SegmentSpec, Turn};
 pub use platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
-pub use strategy::{ArmPhase, ArmPhaseKind, EntryKey, EntryTable, Strategy, StrategyConfig};
+pub use strategy::{
+    ArmPhase, ArmPhaseKind, EntryKey, EntryTable, Strategy, StrategyConfig, StrategyTuning,
+};

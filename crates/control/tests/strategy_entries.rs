@@ -15,7 +15,7 @@
 use dnmm_control::{
     ActuatorLimits, ArmGeometry, ArmLaw, ArmPhaseKind, Circle, Controller, EntryKey, EntryTable,
     Line, Path, PathFrame, PlatformPose, Projection, SamsonLaw, Sensors, Strategy, StrategyConfig,
-    Turn,
+    StrategyTuning, Turn,
 };
 use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::PI;
@@ -121,13 +121,19 @@ fn one_table_serves_strategies_whose_other_config_fields_differ() {
     let mut strategies = Vec::new();
     for config in [
         StrategyConfig {
-            steer_gain: 1.0,
+            tuning: StrategyTuning {
+                steer_gain: 1.0,
+                ..base.tuning
+            },
             ..base
         },
         StrategyConfig {
             period_s: 2e-3,
-            follow_integral_per_s2: 3.0,
             accel_max_rad_s2: 40.0,
+            tuning: StrategyTuning {
+                follow_integral_per_s2: 3.0,
+                ..base.tuning
+            },
             ..base
         },
     ] {
@@ -160,9 +166,12 @@ fn a_table_fits_only_the_inputs_it_was_computed_for() {
     );
     // Inputs the search does not read may change.
     let other_gains = StrategyConfig {
-        steer_gain: 0.9,
         period_s: 5e-3,
-        landing_l_m: 0.05,
+        tuning: StrategyTuning {
+            steer_gain: 0.9,
+            landing_l_m: 0.05,
+            ..config.tuning
+        },
         ..config
     };
     assert!(table.fits(&arm(), &circle(), &law, &other_gains));
@@ -190,7 +199,10 @@ fn a_table_fits_only_the_inputs_it_was_computed_for() {
             &circle(),
             law,
             StrategyConfig {
-                follow_lambda_per_s: 4.0,
+                tuning: StrategyTuning {
+                    follow_lambda_per_s: 4.0,
+                    ..config.tuning
+                },
                 ..config
             },
         ),

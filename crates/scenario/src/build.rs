@@ -262,6 +262,19 @@ impl Table {
     }
 }
 
+/// The range of a field of [`dnmm_control::StrategyTuning`], by name.
+fn tuning_range(name: &str) -> Range {
+    match name {
+        "steer_gain" => Range::positive(1.0, ""),
+        "tolerance_rad" => Range::positive(1.0, "rad"),
+        "replan_sigma" => SIGMA_REPLAN,
+        "local_timeout_s" => DURATION,
+        "landing_l_m" | "follow_replan_l_m" => ARM_DISTANCE,
+        "follow_lambda_per_s" => GAIN_PER_S,
+        _ => INTEGRAL,
+    }
+}
+
 /// Every number of the non-physical sections with its physical range, in the file's order.
 /// The doc comments of `types.rs` state the same ranges (a unit test holds them together).
 fn ranges(s: &Scenario) -> Vec<(String, Bounded)> {
@@ -368,39 +381,9 @@ fn ranges(s: &Scenario) -> Vec<(String, Bounded)> {
     );
     let st = &a.strategy;
     t.optional("arm.strategy.u_max_rad_s", st.u_max_rad_s, RATE_LIMIT);
-    t.real(
-        "arm.strategy.steer_gain",
-        st.steer_gain,
-        Range::positive(1.0, ""),
-    );
-    t.real(
-        "arm.strategy.tolerance_rad",
-        st.tolerance_rad,
-        Range::positive(1.0, "rad"),
-    );
-    t.real("arm.strategy.replan_sigma", st.replan_sigma, SIGMA_REPLAN);
-    t.real("arm.strategy.local_timeout_s", st.local_timeout_s, DURATION);
-    t.real("arm.strategy.landing_l_m", st.landing_l_m, ARM_DISTANCE);
-    t.real(
-        "arm.strategy.follow_lambda_per_s",
-        st.follow_lambda_per_s,
-        GAIN_PER_S,
-    );
-    t.real(
-        "arm.strategy.follow_replan_l_m",
-        st.follow_replan_l_m,
-        ARM_DISTANCE,
-    );
-    t.real(
-        "arm.strategy.follow_integral_per_s2",
-        st.follow_integral_per_s2,
-        INTEGRAL,
-    );
-    t.real(
-        "arm.strategy.local_integral_per_s2",
-        st.local_integral_per_s2,
-        INTEGRAL,
-    );
+    for (name, value) in st.tuning.values() {
+        t.real(format!("arm.strategy.{name}"), value, tuning_range(name));
+    }
     t.optional(
         "arm.strategy.accel_max_rad_s2",
         st.accel_max_rad_s2,
@@ -710,16 +693,8 @@ impl Scenario {
             let config = StrategyConfig {
                 u_max_rad_s: u_max,
                 period_s: self.simulation.control_period_s,
-                steer_gain: st.steer_gain,
-                tolerance_rad: st.tolerance_rad,
-                replan_sigma: st.replan_sigma,
-                local_timeout_s: st.local_timeout_s,
-                landing_l_m: st.landing_l_m,
-                follow_lambda_per_s: st.follow_lambda_per_s,
-                follow_replan_l_m: st.follow_replan_l_m,
-                follow_integral_per_s2: st.follow_integral_per_s2,
-                local_integral_per_s2: st.local_integral_per_s2,
                 accel_max_rad_s2: st.accel_max_rad_s2.unwrap_or(f64::INFINITY),
+                tuning: st.tuning,
             };
             let (arm, path) = (controller.arm(), controller.arm_path());
             let strategy = match shared.iter().find(|t| t.fits(arm, path, &law, &config)) {
@@ -813,12 +788,16 @@ fn reach_warning(arm: &ArmGeometry, path: &dyn Path) -> Option<String> {
 mod tests {
     use super::*;
 
-    /// The doc comment of every `pub` field of `types.rs`, by field name (a name such as
+    /// The file that declares `[arm.strategy]`'s gains and thresholds.
+    const TUNING_SOURCE: &str = include_str!("../../control/src/strategy/tuning.rs");
+
+    /// The doc comment of every `pub` field of `types.rs` and the tuning, by field name (a name such as
     /// `radius_m` has several).
     fn field_docs() -> Vec<(String, String)> {
         let mut docs = Vec::new();
         let mut doc = String::new();
-        for line in include_str!("types.rs").lines().map(str::trim) {
+        let schema = [include_str!("types.rs"), TUNING_SOURCE];
+        for line in schema.iter().flat_map(|s| s.lines()).map(str::trim) {
             if let Some(d) = line.strip_prefix("///") {
                 doc.push_str(d);
                 doc.push(' ');
@@ -833,11 +812,13 @@ mod tests {
         docs
     }
 
-    /// The numeric fields of `types.rs`, by name.
+    /// The numeric fields of `types.rs` and the tuning, by name.
     fn numeric_fields() -> Vec<String> {
         let mut names = Vec::new();
-        for line in include_str!("types.rs").lines().map(str::trim) {
+        let schema = [include_str!("types.rs"), TUNING_SOURCE];
+        for line in schema.iter().flat_map(|s| s.lines()).map(str::trim) {
             if let Some((name, ty)) = line.strip_prefix("pub ").and_then(|l| l.split_once(':'))
+                && name.chars().all(|c| c.is_alphanumeric() || c == '_')
                 && ["f64", "u32"].iter().any(|t| ty.contains(t))
             {
                 names.push(name.to_owned());

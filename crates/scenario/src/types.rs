@@ -8,7 +8,10 @@
 //! length or gain. Some fields have further checks that involve other fields (the control
 //! period is at most the duration, Λ is positive definite, …); those are written too.
 
+use dnmm_control::StrategyTuning;
 use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use std::fmt;
 
 /// A whole scenario: what to simulate, how, and with which controllers.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -296,57 +299,57 @@ pub enum ArmStrategyKind {
     SteerThenFollow,
 }
 
-/// Parameters of the arm strategy (`[arm.strategy]`).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
+/// Parameters of the arm strategy (`[arm.strategy]`, every field optional): its kind, its
+/// bounds, and the gains and thresholds of [`StrategyTuning`] (`steer_gain`, `tolerance_rad`,
+/// …), flat in the same table under the names and ranges documented there.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ArmStrategy {
     /// `paper` or `steer-then-follow`.
     pub kind: ArmStrategyKind,
     /// Bound of |u1| and |u2| the strategy plans with, `(0, 1000] rad/s` and at most
     /// `limits.u1_rad_s` and `limits.u2_rad_s`; default: the smaller of those limits, else 3.
     pub u_max_rad_s: Option<f64>,
-    /// Fraction of a steering move's remaining error removed per control period, `(0, 1]`.
-    pub steer_gain: f64,
-    /// A steering move is done within this of its target, `(0, 1] rad`.
-    pub tolerance_rad: f64,
-    /// Re-plan when σ_min(K_l) falls below this before convergence, `[0, 100]` (0: never).
-    pub replan_sigma: f64,
-    /// Re-plan when law (19), still more than 1 cm or 0.1 rad off, has not halved its error for
-    /// this long, `(0, 1e6] s`.
-    pub local_timeout_s: f64,
-    /// Re-plan when a finished plan has left the arm farther than this from the path,
-    /// `(0, 100] m`.
-    pub landing_l_m: f64,
-    /// Gain on l_m while following the path without orientation, `(0, 1000] 1/s`.
-    pub follow_lambda_per_s: f64,
-    /// Re-enter when the arm is pushed this far off the path while following, `(0, 100] m`.
-    pub follow_replan_l_m: f64,
-    /// Integral gain on l_m while following, `[0, 1e6] 1/s²` (0: none).
-    pub follow_integral_per_s2: f64,
-    /// Integral gain on (l_m, θ̃_m) of law (19) near the path, `[0, 1e6] 1/s²` (0: none).
-    pub local_integral_per_s2: f64,
     /// Bound of |u̇1| and |u̇2| of the strategy's commands, `(0, 1e6] rad/s²` (none if omitted):
     /// steering moves ramp up and brake under it, and law (19) after them is rate-limited by it.
     pub accel_max_rad_s2: Option<f64>,
+    /// The gains and thresholds (defaults: [`StrategyTuning::default`]).
+    pub tuning: StrategyTuning,
 }
 
-impl Default for ArmStrategy {
-    fn default() -> Self {
-        let c = dnmm_control::StrategyConfig::new(1e-3, 3.0);
-        Self {
-            kind: ArmStrategyKind::Paper,
-            u_max_rad_s: None,
-            steer_gain: c.steer_gain,
-            tolerance_rad: c.tolerance_rad,
-            replan_sigma: c.replan_sigma,
-            local_timeout_s: c.local_timeout_s,
-            landing_l_m: c.landing_l_m,
-            follow_lambda_per_s: c.follow_lambda_per_s,
-            follow_replan_l_m: c.follow_replan_l_m,
-            follow_integral_per_s2: c.follow_integral_per_s2,
-            local_integral_per_s2: c.local_integral_per_s2,
-            accel_max_rad_s2: None,
+/// One table, read key by key: the tuning's fields are set by name, so they are declared once,
+/// in the control crate (serde's `flatten` cannot be combined with refusing unknown keys).
+impl<'de> Deserialize<'de> for ArmStrategy {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Fields;
+        impl<'de> Visitor<'de> for Fields {
+            type Value = ArmStrategy;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a table of the arm strategy's fields")
+            }
+
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ArmStrategy, A::Error> {
+                let mut strategy = ArmStrategy::default();
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "kind" => strategy.kind = map.next_value()?,
+                        "u_max_rad_s" => strategy.u_max_rad_s = Some(map.next_value()?),
+                        "accel_max_rad_s2" => strategy.accel_max_rad_s2 = Some(map.next_value()?),
+                        name => match strategy.tuning.field_mut(name) {
+                            Some(field) => *field = map.next_value()?,
+                            None => {
+                                return Err(de::Error::custom(format!(
+                                    "unknown field `{name}`, expected `kind`, `u_max_rad_s`, `accel_max_rad_s2` or one of `{}`",
+                                    StrategyTuning::FIELDS.join("`, `")
+                                )));
+                            }
+                        },
+                    }
+                }
+                Ok(strategy)
+            }
         }
+        deserializer.deserialize_map(Fields)
     }
 }
 
@@ -396,4 +399,49 @@ fn default_v2() -> f64 {
 }
 fn default_sigma() -> f64 {
     dnmm_control::controller::DEFAULT_SIGMA_THRESHOLD
+}
+
+#[cfg(test)]
+mod tests {
+    //! `[arm.strategy]` is read key by key: every key reaches its field, a misspelt one is
+    //! refused by name with the keys it could have been, and a wrong type names its field.
+    use crate::load_str;
+
+    fn strategy(sets: &[&str]) -> Result<super::ArmStrategy, String> {
+        let (name, text) = crate::builtin("bounded-orientation").ok_or("no built-in")?;
+        let sets: Vec<String> = sets.iter().map(|s| (*s).to_owned()).collect();
+        load_str(&name, text, &sets)
+            .map(|s| s.arm.strategy)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn every_key_reaches_its_field() {
+        let s = strategy(&[
+            "arm.strategy.kind=\"paper\"",
+            "arm.strategy.u_max_rad_s=2.5",
+            "arm.strategy.accel_max_rad_s2=40.0",
+            "arm.strategy.landing_l_m=0.03",
+            "arm.strategy.local_integral_per_s2=7.0",
+        ])
+        .unwrap();
+        assert_eq!(s.kind, super::ArmStrategyKind::Paper);
+        assert_eq!(s.u_max_rad_s, Some(2.5));
+        assert_eq!(s.accel_max_rad_s2, Some(40.0));
+        assert!((s.tuning.landing_l_m - 0.03).abs() < 1e-15);
+        assert!((s.tuning.local_integral_per_s2 - 7.0).abs() < 1e-15);
+        // A key not overridden keeps the file's value.
+        assert!((s.tuning.steer_gain - 0.02).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_misspelt_key_or_a_wrong_type_is_refused_by_name() {
+        let e = strategy(&["arm.strategy.steer_gian=0.5"]).unwrap_err();
+        assert!(
+            e.contains("arm.strategy") && e.contains("`steer_gian`") && e.contains("`steer_gain`"),
+            "{e}"
+        );
+        let e = strategy(&["arm.strategy.tolerance_rad=\"small\""]).unwrap_err();
+        assert!(e.contains("arm.strategy.tolerance_rad"), "{e}");
+    }
 }

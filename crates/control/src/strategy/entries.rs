@@ -69,7 +69,7 @@ impl EntryKey {
                 ArmLaw::Orientation { .. } => None,
                 ArmLaw::NoOrientation { v2_m_s, .. } => Some(Following {
                     v2_m_s,
-                    follow_lambda_per_s: config.follow_lambda_per_s,
+                    follow_lambda_per_s: config.tuning.follow_lambda_per_s,
                     u_max_rad_s: config.u_max_rad_s,
                 }),
             },
@@ -97,7 +97,8 @@ impl EntryKey {
 /// let law = ArmLaw::orientation(Matrix2::identity())?;
 /// let entries = Arc::new(EntryTable::new(&arm, &path, &law, &StrategyConfig::new(1e-3, 3.0))?);
 /// for steer_gain in [0.25, 0.5, 1.0] {
-///     let config = StrategyConfig { steer_gain, ..StrategyConfig::new(1e-3, 3.0) };
+///     let mut config = StrategyConfig::new(1e-3, 3.0);
+///     config.tuning.steer_gain = steer_gain;
 ///     let strategy = Strategy::with_entries(&arm, &path, &law, config, Arc::clone(&entries))?;
 ///     assert_eq!(strategy.target_count(), entries.target_count());
 /// }
@@ -131,7 +132,7 @@ impl EntryTable {
                     ("arm.strategy.u_max_rad_s", config.u_max_rad_s),
                     (
                         "arm.strategy.follow_lambda_per_s",
-                        config.follow_lambda_per_s,
+                        config.tuning.follow_lambda_per_s,
                     ),
                 ] {
                     if !(v.is_finite() && v > 0.0) {
@@ -236,7 +237,7 @@ fn follow_entries(
                         e.l_m,
                         dir,
                         v2_m_s,
-                        config.follow_lambda_per_s,
+                        config.tuning.follow_lambda_per_s,
                         config.u_max_rad_s,
                     );
                     let mut d = [0.0; 3];

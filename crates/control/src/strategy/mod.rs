@@ -25,14 +25,16 @@
 //!
 //! Files: this one has the strategy, its config and the planning; `phase` the phases and their
 //! transitions; `targets` the configurations on the path (with orientation); `entries` the
-//! entry table and the no-orientation entry search.
+//! entry table and the no-orientation entry search; `tuning` the gains and thresholds.
 
 mod entries;
 mod phase;
 mod targets;
+mod tuning;
 
 pub use entries::{EntryKey, EntryTable};
 pub use phase::{ArmPhase, ArmPhaseKind, FollowState, SteerState};
+pub use tuning::StrategyTuning;
 
 use crate::angle::wrap_to_pi;
 use crate::arm::{ArmErrors, ArmGeometry, ArmJacobians, ArmLaw};
@@ -51,32 +53,11 @@ pub struct StrategyConfig {
     pub u_max_rad_s: f64,
     /// Control period (s): the steering moves are executed per period.
     pub period_s: f64,
-    /// Fraction of a move's remaining error removed per period (1: deadbeat).
-    pub steer_gain: f64,
-    /// A move is done when its joint is within this of its target (rad).
-    pub tolerance_rad: f64,
-    /// Re-plan when σ_min(K_l) falls below this before convergence (orientation).
-    pub replan_sigma: f64,
-    /// Re-plan when law (19), still more than 1 cm or 0.1 rad off, has not halved its error for
-    /// this long (s).
-    pub local_timeout_s: f64,
-    /// Re-plan when a finished plan has left the arm farther than this from the path (m): the
-    /// model's plan lands exactly, a plant's lands off by its transmission errors times the
-    /// moves' length, and a shorter plan from nearer lands nearer.
-    pub landing_l_m: f64,
-    /// Gain of l_m while following the kernel (1/s).
-    pub follow_lambda_per_s: f64,
-    /// Re-enter when the arm, once on the path, is pushed this far off it (m).
-    pub follow_replan_l_m: f64,
-    /// Integral gain on l_m while following (1/s²; 0: none): a plant's slow bias (slip in the
-    /// transmissions, sag under gravity) otherwise holds l_m off by bias/λ.
-    pub follow_integral_per_s2: f64,
-    /// Integral gain on ξ_m = (l_m, θ̃_m) of law (19) near the path (1/s²; 0: none), for the
-    /// same reason.
-    pub local_integral_per_s2: f64,
     /// Bound of |u̇1| and |u̇2| of the strategy's commands (rad/s²; ∞: none): steering moves
     /// ramp up and brake under it, and law (19) after them is rate-limited by it.
     pub accel_max_rad_s2: f64,
+    /// The gains and thresholds.
+    pub tuning: StrategyTuning,
 }
 
 impl StrategyConfig {
@@ -86,16 +67,8 @@ impl StrategyConfig {
         Self {
             u_max_rad_s,
             period_s,
-            steer_gain: 0.5,
-            tolerance_rad: 1e-5,
-            replan_sigma: 0.05,
-            local_timeout_s: 10.0,
-            landing_l_m: 0.02,
-            follow_lambda_per_s: 5.0,
-            follow_replan_l_m: 5e-3,
-            follow_integral_per_s2: 0.0,
-            local_integral_per_s2: 0.0,
             accel_max_rad_s2: f64::INFINITY,
+            tuning: StrategyTuning::default(),
         }
     }
 }
@@ -142,29 +115,35 @@ fn check(geometry: &ArmGeometry, config: &StrategyConfig) -> Result<(), ControlE
     for (field, v) in [
         ("arm.strategy.u_max_rad_s", config.u_max_rad_s),
         ("simulation.control_period_s", config.period_s),
-        ("arm.strategy.steer_gain", config.steer_gain),
-        ("arm.strategy.tolerance_rad", config.tolerance_rad),
+        ("arm.strategy.steer_gain", config.tuning.steer_gain),
+        ("arm.strategy.tolerance_rad", config.tuning.tolerance_rad),
         (
             "arm.strategy.follow_lambda_per_s",
-            config.follow_lambda_per_s,
+            config.tuning.follow_lambda_per_s,
         ),
-        ("arm.strategy.landing_l_m", config.landing_l_m),
-        ("arm.strategy.local_timeout_s", config.local_timeout_s),
-        ("arm.strategy.follow_replan_l_m", config.follow_replan_l_m),
+        ("arm.strategy.landing_l_m", config.tuning.landing_l_m),
+        (
+            "arm.strategy.local_timeout_s",
+            config.tuning.local_timeout_s,
+        ),
+        (
+            "arm.strategy.follow_replan_l_m",
+            config.tuning.follow_replan_l_m,
+        ),
     ] {
         if !(v.is_finite() && v > 0.0) {
             return Err(ControlError::invalid(field, v, "must be finite and > 0"));
         }
     }
     for (field, v) in [
-        ("arm.strategy.replan_sigma", config.replan_sigma),
+        ("arm.strategy.replan_sigma", config.tuning.replan_sigma),
         (
             "arm.strategy.follow_integral_per_s2",
-            config.follow_integral_per_s2,
+            config.tuning.follow_integral_per_s2,
         ),
         (
             "arm.strategy.local_integral_per_s2",
-            config.local_integral_per_s2,
+            config.tuning.local_integral_per_s2,
         ),
     ] {
         if !(v.is_finite() && v >= 0.0) {
@@ -178,10 +157,10 @@ fn check(geometry: &ArmGeometry, config: &StrategyConfig) -> Result<(), ControlE
             "must be > 0 (omit it for no bound)",
         ));
     }
-    if config.steer_gain > 1.0 {
+    if config.tuning.steer_gain > 1.0 {
         return Err(ControlError::invalid(
             "arm.strategy.steer_gain",
-            config.steer_gain,
+            config.tuning.steer_gain,
             "must be in (0, 1] (1 removes a move's error in one control period)",
         ));
     }
@@ -297,7 +276,7 @@ impl Strategy {
         } else {
             0.0
         };
-        1.5 * moving + 0.2 + ramps + 30.0 * self.config.period_s / self.config.steer_gain
+        1.5 * moving + 0.2 + ramps + 30.0 * self.config.period_s / self.config.tuning.steer_gain
     }
 
     /// How good a plan to a target of `merit` is: with orientation the fastest wins; without,
@@ -364,8 +343,8 @@ impl Strategy {
                 q,
                 applied,
                 self.config.period_s,
-                self.config.steer_gain,
-                self.config.tolerance_rad,
+                self.config.tuning.steer_gain,
+                self.config.tuning.tolerance_rad,
             );
             if !done {
                 return u;
@@ -383,15 +362,15 @@ impl Strategy {
 
     /// l_m plus the integral action, in metres of l_m: λ·this is the correction's rate.
     fn follow_feedback(&self, l_m: f64, integral_m_s: f64) -> f64 {
-        let lambda = self.config.follow_lambda_per_s;
-        l_m + self.config.follow_integral_per_s2 / lambda * integral_m_s
+        let lambda = self.config.tuning.follow_lambda_per_s;
+        l_m + self.config.tuning.follow_integral_per_s2 / lambda * integral_m_s
     }
 
     /// ∫ ξ_m dt advanced by one period while law (19) holds the arm near the path (within
     /// [`LOCAL_FAR_ERROR`] of the bounds), each component clamped so that the integral action
     /// asks at most 1 cm/s and 0.1 rad/s: it stands for a plant's slow bias, never for a move.
     fn integrate_xi(&self, integral: [f64; 2], errors: &ArmErrors, error: f64) -> [f64; 2] {
-        let ki = self.config.local_integral_per_s2;
+        let ki = self.config.tuning.local_integral_per_s2;
         if ki <= 0.0 || error > LOCAL_FAR_ERROR {
             return integral;
         }
@@ -412,7 +391,7 @@ impl Strategy {
         xi_integral: [f64; 2],
         lambda_per_s: &Matrix2<f64>,
     ) -> ArmErrors {
-        let ki = self.config.local_integral_per_s2;
+        let ki = self.config.tuning.local_integral_per_s2;
         let mut out = *errors;
         if ki > 0.0
             && local_error(errors) <= LOCAL_FAR_ERROR
@@ -434,7 +413,7 @@ impl Strategy {
             self.follow_feedback(e.l_m, f.l_m_integral_m_s),
             Some(f.direction),
             v2,
-            self.config.follow_lambda_per_s,
+            self.config.tuning.follow_lambda_per_s,
             self.config.u_max_rad_s,
         )
         .0
@@ -454,10 +433,8 @@ mod tests {
         let geometry = ArmGeometry::new(vec![0.65, 0.65, 0.2], vec![1.0, 2.0]).unwrap();
         let path = Circle::new(Vector2::new(1.0, 0.6), 0.25, Turn::Right, 0.0).unwrap();
         let law = ArmLaw::orientation(Matrix2::identity()).unwrap();
-        let config = StrategyConfig {
-            local_integral_per_s2,
-            ..StrategyConfig::new(1e-3, 3.0)
-        };
+        let mut config = StrategyConfig::new(1e-3, 3.0);
+        config.tuning.local_integral_per_s2 = local_integral_per_s2;
         Strategy::new(&geometry, &path, &law, config).unwrap()
     }
 

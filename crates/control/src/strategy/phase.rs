@@ -168,8 +168,8 @@ impl Strategy {
                 // A law that holds the arm near the path without quite meeting the bounds (a
                 // plant's steady offset) is kept: steering again would throw that away.
                 let stuck_far =
-                    t_s - since_s > self.config.local_timeout_s && now > LOCAL_FAR_ERROR;
-                if sigma_min < self.config.replan_sigma || stuck_far {
+                    t_s - since_s > self.config.tuning.local_timeout_s && now > LOCAL_FAR_ERROR;
+                if sigma_min < self.config.tuning.replan_sigma || stuck_far {
                     return self.begin(q, t_s);
                 }
                 // A law that keeps closing in is left alone however long it takes (a plant with
@@ -189,7 +189,7 @@ impl Strategy {
             ArmPhase::Follow(f) => {
                 let v2 = self.v2_m_s.unwrap_or(0.0);
                 let on_path = f.on_path || errors.l_m.abs() < ON_PATH_L_M;
-                let pushed_off = on_path && errors.l_m.abs() > self.config.follow_replan_l_m;
+                let pushed_off = on_path && errors.l_m.abs() > self.config.tuning.follow_replan_l_m;
                 let mut window = f.window;
                 let mut stalled = false;
                 if t_s - window.0 >= 5.0 {
@@ -203,9 +203,10 @@ impl Strategy {
                 // Integrated once on the path, and clamped: the integral stands for a slow
                 // bias of the plant (transmission slip, sag), never more than the re-entry bound.
                 let mut integral = f.l_m_integral_m_s;
-                if on_path && self.config.follow_integral_per_s2 > 0.0 {
-                    let most = self.config.follow_lambda_per_s * self.config.follow_replan_l_m
-                        / self.config.follow_integral_per_s2;
+                if on_path && self.config.tuning.follow_integral_per_s2 > 0.0 {
+                    let most = self.config.tuning.follow_lambda_per_s
+                        * self.config.tuning.follow_replan_l_m
+                        / self.config.tuning.follow_integral_per_s2;
                     integral = (integral + errors.l_m * self.config.period_s).clamp(-most, most);
                 }
                 let (_, direction) = follow_command(
@@ -213,7 +214,7 @@ impl Strategy {
                     self.follow_feedback(errors.l_m, integral),
                     Some(f.direction),
                     v2,
-                    self.config.follow_lambda_per_s,
+                    self.config.tuning.follow_lambda_per_s,
                     self.config.u_max_rad_s,
                 );
                 ArmPhase::Follow(FollowState {
@@ -243,8 +244,8 @@ impl Strategy {
                 q,
                 applied,
                 self.config.period_s,
-                self.config.steer_gain,
-                self.config.tolerance_rad,
+                self.config.tuning.steer_gain,
+                self.config.tuning.tolerance_rad,
             );
             if !done {
                 if t_s - next.segment_started_s > next.segment_budget_s {
@@ -278,7 +279,7 @@ impl Strategy {
                 next.segment_budget_s = self.budget_s(s, q);
             }
         }
-        if errors.l_m.abs() > self.config.landing_l_m {
+        if errors.l_m.abs() > self.config.tuning.landing_l_m {
             return self.begin(q, t_s);
         }
         match next.after {
@@ -294,7 +295,7 @@ impl Strategy {
                     errors.l_m,
                     direction,
                     v2,
-                    self.config.follow_lambda_per_s,
+                    self.config.tuning.follow_lambda_per_s,
                     self.config.u_max_rad_s,
                 );
                 ArmPhase::Follow(FollowState {
