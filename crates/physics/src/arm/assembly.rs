@@ -204,11 +204,7 @@ impl Builder<'_> {
         // along the requested direction is the requested force.
         let travel = (along - spin * along.dot(&spin)).normalize();
         let force_n = spring.1 / travel.dot(&along).max(0.2);
-        let basis = UnitQuaternion::from_matrix(&nalgebra::Matrix3::from_columns(&[
-            travel,
-            spin,
-            travel.cross(&spin),
-        ]));
+        let basis = joint_basis(travel, spin);
         // Spin about the frame's y, travel along its x.
         let locked = JointAxesMask::LIN_Y
             | JointAxesMask::LIN_Z
@@ -268,11 +264,7 @@ impl Builder<'_> {
             Vector3::y()
         };
         let side = axis.cross(&any).normalize();
-        let basis = UnitQuaternion::from_matrix(&nalgebra::Matrix3::from_columns(&[
-            axis,
-            side,
-            axis.cross(&side),
-        ]));
+        let basis = joint_basis(axis, side);
         // Spin about and travel along the frame's x: a cylindrical joint.
         let locked = JointAxesMask::LIN_Y
             | JointAxesMask::LIN_Z
@@ -288,6 +280,11 @@ impl Builder<'_> {
         )
         .0
     }
+}
+
+/// The rotation whose frame has unit axes `x` and `y` (orthogonal) and z = x × y.
+fn joint_basis(x: Vector3<f64>, y: Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_matrix(&nalgebra::Matrix3::from_columns(&[x, y, x.cross(&y)]))
 }
 
 /// What [`Arm::build`] needs to know about where the arm sits.
