@@ -41,6 +41,8 @@ pub struct ControllerState {
     pub arm_phase: ArmPhase,
     /// The arm command applied at the last tick (u1, u2) (rad/s).
     pub arm_applied_rad_s: [f64; 2],
+    /// The platform command applied at the last tick (at rest before the first).
+    pub platform_applied: PlatformVelocity,
 }
 
 /// Everything one evaluation computes, for actuation and for logging.
@@ -267,6 +269,7 @@ impl Controller {
                 .as_ref()
                 .map_or(ArmPhase::Paper, |s| s.begin(&sensors.joints_rad, 0.0)),
             arm_applied_rad_s: [0.0; 2],
+            platform_applied: PlatformVelocity::default(),
         }
     }
 
@@ -355,7 +358,10 @@ impl Controller {
                 };
             }
         }
-        let (platform_cmd, platform_scale) = self.limits.limit_platform(requested_platform);
+        let (mut platform_cmd, platform_scale) = self.limits.limit_platform(requested_platform);
+        if let Some(accel) = &self.limits.platform_accel {
+            platform_cmd = accel.limit(state.platform_applied, platform_cmd);
+        }
         let (arm_cmd, arm_scale) = self.limits.limit_arm(requested_arm);
         ControlOutput {
             command: Command {
@@ -408,6 +414,7 @@ impl Controller {
             arm_s_m: output.arm.s_m,
             arm_phase,
             arm_applied_rad_s: [output.command.arm.u1_rad_s, output.command.arm.u2_rad_s],
+            platform_applied: output.command.platform,
         }
     }
 }

@@ -27,7 +27,7 @@ pub use controller::{
     Sensors,
 };
 pub use error::ControlError;
-pub use limits::ActuatorLimits;
+pub use limits::{ActuatorLimits, PlatformAccel};
 pub use path::{Circle, Composite, Line, Path, PathFrame, Projection, SegmentSpec, Turn};
 pub use platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
 pub use strategy::{

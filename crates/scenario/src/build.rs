@@ -303,6 +303,16 @@ fn ranges(s: &Scenario) -> Vec<(String, Bounded)> {
     t.optional("limits.u2_rad_s", l.u2_rad_s, RATE_LIMIT);
     t.optional("limits.v_m_s", l.v_m_s, Range::positive(100.0, "m/s"));
     t.optional("limits.omega_rad_s", l.omega_rad_s, RATE_LIMIT);
+    t.optional(
+        "limits.accel_m_s2",
+        l.accel_m_s2,
+        Range::positive(100.0, "m/s²"),
+    );
+    t.optional(
+        "limits.angular_accel_rad_s2",
+        l.angular_accel_rad_s2,
+        Range::positive(1000.0, "rad/s²"),
+    );
 
     let p = &s.platform;
     t.real(
@@ -590,8 +600,17 @@ impl Scenario {
             ));
         }
         let l = &self.limits;
-        let limits = ActuatorLimits::new(l.u1_rad_s, l.u2_rad_s, l.v_m_s, l.omega_rad_s)
+        let mut limits = ActuatorLimits::new(l.u1_rad_s, l.u2_rad_s, l.v_m_s, l.omega_rad_s)
             .map_err(|e| cx.control_error("limits", e))?;
+        if l.accel_m_s2.is_some() || l.angular_accel_rad_s2.is_some() {
+            limits = limits
+                .with_platform_accel(
+                    l.accel_m_s2.unwrap_or(f64::INFINITY),
+                    l.angular_accel_rad_s2.unwrap_or(f64::INFINITY),
+                    self.simulation.control_period_s,
+                )
+                .map_err(|e| cx.control_error("limits", e))?;
+        }
 
         let p = &self.platform;
         let platform_path = cx.path("platform.path", &p.path)?;

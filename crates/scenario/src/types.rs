@@ -111,6 +111,11 @@ pub struct Limits {
     pub v_m_s: Option<f64>,
     /// |ω| bound, `(0, 1000] rad/s`.
     pub omega_rad_s: Option<f64>,
+    /// |v̇| bound of the platform's commands, `(0, 100] m/s²` (none if omitted): each control
+    /// period the command moves toward the law's only as far as this and the next bound allow.
+    pub accel_m_s2: Option<f64>,
+    /// |ω̇| bound of the platform's commands, `(0, 1000] rad/s²` (none if omitted).
+    pub angular_accel_rad_s2: Option<f64>,
 }
 
 /// The platform: start, path, law.
