@@ -8,7 +8,10 @@
 //! |θ̃| < 0.01 rad over the last second (its law converges with a time constant of 8.9 s on
 //! both engines alike), arm |l_m| < 2 mm over the whole last 10 s (not at one instant: an arm
 //! that wanders may pass through the target at t = 60 s), with |θ̃_m| < 0.02 rad (orientation)
-//! or ṡ ≥ 0.8·v2 over the last 10 s (no orientation). Its error curves stay within RMS 5 mm
+//! or ṡ ≥ 0.8·v2 over the last 10 s (no orientation). The platform's commands respect the
+//! acceleration bounds (1 m/s², 2 rad/s²) on both engines; no body comes within a factor ten of
+//! the guard's bounds (50 m/s, 5000 rad/s), which lie ten times below Rapier's speed cap (spin
+//! is not capped); the drive wheels' slip is reported. Its error curves stay within RMS 5 mm
 //! (l), 2 mm (l_m) and, with orientation, 0.02 rad (θ̃_m) of the ideal ones over the last 30 s:
 //! the same scale as the targets, so that the two engines agree, not only both converge.
 
@@ -89,6 +92,18 @@ fn check_bounds_and_ideal(scenario: &str, ideal: &Rows, physical: &Rows) {
                 "{scenario} {name}: |{column}| peaks at {peak} > {bound}"
             );
         }
+        // The platform's accelerations, per 1 ms period (from rest at t = 0).
+        for (column, per_s2) in [("v", 1.0), ("omega", 2.0)] {
+            let c = rows.col(column);
+            let peak = std::iter::once(c[0])
+                .chain(c.windows(2).map(|w| w[1] - w[0]))
+                .fold(0.0_f64, |m, d| m.max(d.abs()))
+                / 1e-3;
+            assert!(
+                peak <= per_s2 * (1.0 + 1e-9),
+                "{scenario} {name}: |d{column}/dt| peaks at {peak} > {per_s2}"
+            );
+        }
     }
     assert!(ideal.last("l").abs() < 0.01 && ideal.last("theta_err").abs() < 0.01);
     assert!(ideal.last("l_m").abs() < 1e-3, "{scenario}: ideal l_m");
@@ -131,6 +146,26 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
         gap("l_m"),
         gap("theta_m_err"),
     );
+    // Rapier's speed cap is ten times the guard's 50 m/s; the guard is ten times the fastest
+    // body (the arm's tip or the chassis).
+    let fastest = max_abs(&physical.col("fastest_speed"));
+    let spin = max_abs(&physical.col("fastest_spin"));
+    // Drive wheel slip once the platform's ramp has begun, relative to the commanded speed.
+    let v = physical.col("v");
+    let mut slip = 0.0_f64;
+    for wheel in ["wheel_left_slip", "wheel_right_slip"] {
+        let c = physical.col(wheel);
+        for k in (100..c.len()).filter(|&k| v[k].abs() > 0.1) {
+            slip = slip.max((c[k] / v[k]).abs());
+        }
+    }
+    eprintln!(
+        "{scenario}, physical: fastest body {fastest:.2} m/s, fastest spin {spin:.1} rad/s; \
+         largest drive-wheel slip after 0.1 s (where |v| > 0.1 m/s): {:.2} % of v",
+        100.0 * slip
+    );
+    assert!(fastest < 5.0, "{scenario}: fastest body {fastest} m/s");
+    assert!(spin < 500.0, "{scenario}: fastest spin {spin} rad/s");
     assert!(platform("l") < 0.01, "{scenario}: platform |l|");
     assert!(platform("theta_err") < 0.01, "{scenario}: platform |θ̃|");
     assert!(arm("l_m") < 2e-3, "{scenario}: arm |l_m|");

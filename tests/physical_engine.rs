@@ -26,6 +26,11 @@ fn the_scene_has_exactly_four_actuators() {
     ] {
         assert!(doc.get(key).is_some(), "inventory lacks `{key}`");
     }
+    // No solver clamp below the guard: Rapier's speed cap is ten times its 50 m/s, and no body
+    // is under Rapier's spin cap.
+    let cap = doc["speed_cap_m_s"].as_f64().unwrap();
+    assert!((cap - 500.0).abs() < 1e-3, "speed cap {cap} m/s");
+    assert_eq!(doc["spin_capped_bodies"].as_array().map(Vec::len), Some(0));
     let actuators = doc["actuators"].as_array().unwrap();
     assert_eq!(actuators.len(), 4, "{actuators:?}");
     let text = serde_json::to_string(actuators).unwrap();
@@ -138,24 +143,34 @@ fn a_weightless_physical_run_warns_that_the_wheels_cannot_grip() {
 
 #[test]
 fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("guard.csv");
-    // Parts of the arm swing faster than 2 m/s while the platform turns onto its path: a 2 m/s
-    // speed bound trips the guard after some rows have been written.
-    let out = dnmm(&[
-        "run",
-        "--engine",
-        "physical",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--set",
-        "physical.guard.max_speed_m_s=2",
-    ]);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
-    assert!(stderr(&out).contains("diverged"), "{}", stderr(&out));
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let rows = text.lines().count() - 1;
-    assert!((2..60_001).contains(&rows), "{rows} rows kept");
+    // Parts of the arm swing faster than 2 m/s and the gear balls spin at up to 27 rad/s while
+    // the platform turns onto its path: bounds below those trip the guard (Rapier's caps lie
+    // above it, or are lifted) after some rows have been written.
+    for (bound, report) in [
+        ("physical.guard.max_speed_m_s=2", "moves at"),
+        ("physical.guard.max_spin_rad_s=10", "spins at"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("guard.csv");
+        let out = dnmm(&[
+            "run",
+            "--engine",
+            "physical",
+            "--csv",
+            csv.to_str().unwrap(),
+            "--set",
+            bound,
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{bound}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(
+            err.contains("diverged") && err.contains(report),
+            "{bound}: {err}"
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let rows = text.lines().count() - 1;
+        assert!((2..60_001).contains(&rows), "{bound}: {rows} rows kept");
+    }
 }
 
 #[test]

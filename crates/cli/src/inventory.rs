@@ -36,6 +36,8 @@ fn format(inv: &Inventory, json: bool) -> String {
             "springs": inv.springs.iter().map(|s| serde_json::json!({ "name": s.name, "preload_n": s.preload_n, "stiffness_n_m": s.stiffness_n_m })).collect::<Vec<_>>(),
             "gear_ratios": inv.gear_ratios,
             "delta_rad": inv.delta_rad,
+            "speed_cap_m_s": inv.speed_cap_m_s,
+            "spin_capped_bodies": inv.spin_capped_bodies,
         });
         return format!("{doc:#}\n");
     }
@@ -72,6 +74,12 @@ fn format(inv: &Inventory, json: bool) -> String {
         s,
         "gear ratios a_2..a_n from the geometry: {:?}",
         inv.gear_ratios
+    );
+    let _ = writeln!(
+        s,
+        "Rapier's speed cap: {} m/s; bodies under its spin cap: {}",
+        inv.speed_cap_m_s,
+        inv.spin_capped_bodies.len()
     );
     let _ = writeln!(s, "bodies:");
     for b in &inv.bodies {

@@ -130,6 +130,10 @@ pub enum DiagnosticKind {
     Force,
     /// A gear's measured rate minus the rate its ratio predicts (rad/s).
     RatioError,
+    /// A body's speed (m/s).
+    Speed,
+    /// A body's spin (rad/s).
+    Spin,
 }
 
 /// One diagnostic column of an engine.

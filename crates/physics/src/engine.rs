@@ -86,7 +86,7 @@ impl PhysicalEngine {
             });
         }
         let spec = robot.spec();
-        let mut world = new_world(&spec.solver, [0.0, 0.0, -spec.gravity_m_s2]);
+        let mut world = new_world(&spec.solver, [0.0, 0.0, -spec.gravity_m_s2], &spec.guard);
         let mut platform = Platform::build(
             &mut world,
             spec.platform,
@@ -145,6 +145,9 @@ impl PhysicalEngine {
                 DiagnosticKind::RatioError,
             ));
         }
+        // What the guard bounds: the fastest body's speed and spin.
+        diagnostic_columns.push(Diagnostic::new("fastest_speed", DiagnosticKind::Speed));
+        diagnostic_columns.push(Diagnostic::new("fastest_spin", DiagnosticKind::Spin));
         let n = joints_rad.len();
         // After assembly: what the sensors read now is the state at t = 0.
         let [x, y, th] = platform.pose(&world, pose.theta_rad);
@@ -365,6 +368,26 @@ impl PhysicalEngine {
         self.sensors.joints_rad = joints;
     }
 
+    /// The largest speed (m/s) and spin (rad/s) of any body.
+    fn fastest(&self) -> [f64; 2] {
+        self.world
+            .bodies
+            .iter()
+            .fold([0.0, 0.0], |[v, w], (_, body)| {
+                [
+                    v.max(f64_of(body.linvel().length())),
+                    w.max(f64_of(body.angvel().length())),
+                ]
+            })
+    }
+
+    /// Rapier's linear speed cap (m/s), [`crate::world::SPEED_CAP_OVER_GUARD`] times the
+    /// guard's bound.
+    #[must_use]
+    pub fn speed_cap_m_s(&self) -> f64 {
+        f64_of(self.world.integration_parameters.max_linear_velocity())
+    }
+
     fn check(&self) -> Result<(), EngineError> {
         let g = &self.robot.spec().guard;
         for (_, body) in self.world.bodies.iter() {
@@ -494,5 +517,7 @@ impl Engine for PhysicalEngine {
             out.push(self.last_joint_rates[i + 1] - predicted);
             cos_prod *= q[i].cos();
         }
+        let [speed, spin] = self.fastest();
+        out.extend([speed, spin]);
     }
 }

@@ -78,6 +78,10 @@ pub struct Inventory {
     pub gear_ratios: Vec<f64>,
     /// δ (rad) of the arm's layout.
     pub delta_rad: f64,
+    /// Rapier's linear speed cap (m/s), far above the guard's bound.
+    pub speed_cap_m_s: f64,
+    /// Bodies that Rapier's spin cap still applies to (none: the guard bounds spin).
+    pub spin_capped_bodies: Vec<String>,
 }
 
 impl PhysicalEngine {
@@ -170,6 +174,16 @@ impl PhysicalEngine {
             springs,
             gear_ratios: self.gear_ratios().to_vec(),
             delta_rad: self.arm.delta_rad,
+            speed_cap_m_s: self.speed_cap_m_s(),
+            spin_capped_bodies: self
+                .named_bodies()
+                .into_iter()
+                .filter(|(h, _)| {
+                    let b = &world.bodies[*h];
+                    b.is_dynamic() && !b.is_fast_rotation_allowed()
+                })
+                .map(|(_, name)| name)
+                .collect(),
         }
     }
 }

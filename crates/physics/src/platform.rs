@@ -9,7 +9,7 @@
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
 use crate::servo::Servo;
-use crate::world::sphere_mass;
+use crate::world::{moving_body, sphere_mass};
 use dnmm_mechanism::PlatformSpec;
 use nalgebra::Vector3;
 use rapier3d::prelude::*;
@@ -73,7 +73,7 @@ impl Platform {
         let pose = Pose::from_parts(origin, rotation);
         let [lx, ly, lz] = spec.chassis_size_m.map(f32_of);
         let chassis = world.insert_body(
-            RigidBodyBuilder::dynamic()
+            moving_body()
                 .pose(pose)
                 .can_sleep(false)
                 .additional_mass_properties(MassProperties::from_cuboid(
@@ -88,7 +88,7 @@ impl Platform {
         for side in [1.0_f32, -1.0] {
             let local = Vector::new(0.0, side * half_b, 0.0);
             let wheel = world.insert_body(
-                RigidBodyBuilder::dynamic()
+                moving_body()
                     .pose(Pose::from_parts(pose * local, rotation))
                     .additional_mass_properties(sphere_mass(
                         spec.wheel_mass_kg,
@@ -122,7 +122,7 @@ impl Platform {
         for along in [1.0_f32, -1.0] {
             let local = Vector::new(along * f32_of(spec.caster_offset_m), 0.0, rc - r);
             let caster = world.insert_body(
-                RigidBodyBuilder::dynamic()
+                moving_body()
                     .pose(Pose::from_parts(pose * local, rotation))
                     .additional_mass_properties(sphere_mass(
                         spec.caster_mass_kg,

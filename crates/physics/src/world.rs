@@ -1,11 +1,16 @@
 //! The Rapier world with the solver settings rolling contacts need.
 
 use crate::convert::f32_of;
-use dnmm_mechanism::SolverSettings;
+use dnmm_mechanism::{Guard, SolverSettings};
 use rapier3d::prelude::*;
 
-/// A Rapier world configured for rolling contacts.
-pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWorld {
+/// Rapier's linear speed cap over the guard's bound: the guard stops a run with a report long
+/// before the cap could bend a motion.
+pub const SPEED_CAP_OVER_GUARD: f64 = 10.0;
+
+/// A Rapier world configured for rolling contacts, whose speed cap sits
+/// [`SPEED_CAP_OVER_GUARD`] times above `guard`'s speed bound.
+pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guard) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(
         f32_of(gravity_m_s2[0]),
@@ -31,7 +36,18 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3]) -> PhysicsWo
     // spring) cannot hold its depth and sinks by millimetres during fast moves until the guard
     // stops the run. 30 units/s (0.3 m/s) keeps it at 0.1 mm; 300 gives the same runs.
     p.normalized_max_corrective_velocity = 30.0;
+    // The cap is 400 length units/s by default: 4 m/s here, which the arm tip reaches at
+    // u1 = 3 rad/s.
+    p.normalized_max_linear_velocity =
+        f32_of(SPEED_CAP_OVER_GUARD * guard.max_speed_m_s / settings.length_unit_m);
     world
+}
+
+/// A dynamic body without Rapier's spin cap (π/4 per step, 785 rad/s at 1 ms: a device for its
+/// continuous collision detection, which the scene does not use), so that the guard's spin
+/// bound, which reports, is the only one.
+pub fn moving_body() -> RigidBodyBuilder {
+    RigidBodyBuilder::dynamic().allow_fast_rotation(true)
 }
 
 /// Mass properties of a solid sphere of `kg` and `radius_m` about its centre (I = 2/5 m r²).

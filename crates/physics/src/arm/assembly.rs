@@ -5,7 +5,7 @@ use super::{Arm, MechanismContact, NamedBody};
 use crate::convert::f32_of;
 use crate::convert::{from_rapier_pose, to_rapier};
 use crate::servo::Servo;
-use crate::world::sphere_mass;
+use crate::world::{moving_body, sphere_mass};
 use dnmm_mechanism::{ArmSpec, Robot};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -85,7 +85,7 @@ impl Builder<'_> {
         mass: MassProperties,
     ) -> RigidBodyHandle {
         let h = self.world.insert_body(
-            RigidBodyBuilder::dynamic()
+            moving_body()
                 .pose(pose_of(pose))
                 .additional_mass_properties(mass)
                 .allow_fast_rotation(true)

@@ -63,7 +63,7 @@ impl ArmRig {
                 ),
             });
         }
-        let mut world = new_world(settings, [0.0, 0.0, -gravity_m_s2]);
+        let mut world = new_world(settings, [0.0, 0.0, -gravity_m_s2], &robot.spec().guard);
         let base =
             world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.3)));
         // K_0 at the base body's origin, oriented as on the chassis.

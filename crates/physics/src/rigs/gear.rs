@@ -9,9 +9,8 @@
 
 use crate::contact::{ContactReading, contact_reading, relative_spin};
 use crate::convert::{f32_of, f64_of};
-use crate::world::new_world;
-use crate::world::sphere_mass;
-use dnmm_mechanism::SolverSettings;
+use crate::world::{moving_body, new_world, sphere_mass};
+use dnmm_mechanism::{Guard, SolverSettings};
 use rapier3d::prelude::*;
 
 /// Dimensions, masses and loads of the stand.
@@ -80,7 +79,7 @@ impl GearRig {
     /// Builds the stand.
     #[must_use]
     pub fn new(spec: GearRigSpec, settings: &SolverSettings) -> Self {
-        let mut world = new_world(settings, [0.0; 3]);
+        let mut world = new_world(settings, [0.0; 3], &Guard::default());
         let (rb, ri, ro) = (
             f32_of(spec.ball_radius_m),
             f32_of(spec.input_radius_m),
@@ -89,7 +88,7 @@ impl GearRig {
         let mu = f32_of(spec.friction);
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let carrier = world.insert_body(
-            RigidBodyBuilder::dynamic()
+            moving_body()
                 .additional_mass_properties(sphere_mass(0.5, 0.05))
                 .can_sleep(false),
         );
@@ -102,7 +101,7 @@ impl GearRig {
                 .contacts_enabled(false),
         );
         let ball = world.insert_body(
-            RigidBodyBuilder::dynamic()
+            moving_body()
                 .additional_mass_properties(sphere_mass(spec.ball_kg, spec.ball_radius_m))
                 .allow_fast_rotation(true)
                 .can_sleep(false),
@@ -125,7 +124,7 @@ impl GearRig {
                      push_dir: Vector,
                      r: f32| {
             let mount = world.insert_body(
-                RigidBodyBuilder::dynamic()
+                moving_body()
                     .translation(center)
                     .additional_mass_properties(sphere_mass(0.01, 0.01))
                     .can_sleep(false),
@@ -143,7 +142,7 @@ impl GearRig {
                     .contacts_enabled(false),
             );
             let w = world.insert_body(
-                RigidBodyBuilder::dynamic()
+                moving_body()
                     .translation(center)
                     .additional_mass_properties(sphere_mass(spec.wheel_kg, f64_of(r)))
                     .allow_fast_rotation(true)
