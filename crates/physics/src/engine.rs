@@ -391,34 +391,34 @@ impl PhysicalEngine {
     fn check(&self) -> Result<(), EngineError> {
         let g = &self.robot.spec().guard;
         for (_, body) in self.world.bodies.iter() {
-            let (v, w) = (body.linvel(), body.angvel());
-            let p = body.translation();
-            if !(v.is_finite() && w.is_finite() && p.is_finite()) {
+            if !(body.linvel().is_finite()
+                && body.angvel().is_finite()
+                && body.translation().is_finite())
+            {
                 return Err(EngineError::Diverged {
                     t_s: self.t_s,
                     what: "a body's state became NaN or infinite".to_owned(),
                 });
             }
-            if f64_of(v.length()) > g.max_speed_m_s {
-                return Err(EngineError::Diverged {
-                    t_s: self.t_s,
-                    what: format!(
-                        "a body moves at {:.1} m/s (bound {} m/s)",
-                        v.length(),
-                        g.max_speed_m_s
-                    ),
-                });
-            }
-            if f64_of(w.length()) > g.max_spin_rad_s {
-                return Err(EngineError::Diverged {
-                    t_s: self.t_s,
-                    what: format!(
-                        "a body spins at {:.1} rad/s (bound {} rad/s)",
-                        w.length(),
-                        g.max_spin_rad_s
-                    ),
-                });
-            }
+        }
+        let [speed, spin] = self.fastest();
+        if speed > g.max_speed_m_s {
+            return Err(EngineError::Diverged {
+                t_s: self.t_s,
+                what: format!(
+                    "a body moves at {speed:.1} m/s (bound {} m/s)",
+                    g.max_speed_m_s
+                ),
+            });
+        }
+        if spin > g.max_spin_rad_s {
+            return Err(EngineError::Diverged {
+                t_s: self.t_s,
+                what: format!(
+                    "a body spins at {spin:.1} rad/s (bound {} rad/s)",
+                    g.max_spin_rad_s
+                ),
+            });
         }
         for (c, gap) in self
             .arm
