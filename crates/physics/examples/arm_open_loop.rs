@@ -234,12 +234,13 @@ fn main() {
         .collect();
     println!("gear ratios from the geometry {:?}", arm.gear_ratios);
     let rs = &arm.spec;
+    let radii = rs.input_radii_for(2);
     let design = [
-        rs.input_radii_m[0] / rs.sine_radius_m,
+        radii[0] / rs.sine_radius_m,
         arm.stage_ratios[0][0].abs(),
         arm.stage_ratios[0][1].abs(),
-        rs.input_radii_m[0] / rs.cosine_radius_m,
-        rs.input_radii_m[1] / rs.sine_radius_m,
+        radii[0] / rs.cosine_radius_m,
+        radii[1] / rs.sine_radius_m,
         arm.stage_ratios[1][0].abs(),
         arm.stage_ratios[1][1].abs(),
     ];
