@@ -1,7 +1,8 @@
 //! The physical engine behind the command line: exactly four actuators read from the scene
 //! (two platform wheels, joint 1, the first gear's input wheel; every other joint passive and
 //! every spring a constant target), bit-identical reruns, the inventory a user can inspect,
-//! the divergence guard keeping what was written, bad `[physical]` values rejected with
+//! the divergence guard keeping what was written, a collision of the arm with the chassis or the
+//! ground stopping the run with the parts named, bad `[physical]` values rejected with
 //! the file, field and value, and a warning when gravity is too weak for the wheels to grip.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
@@ -65,6 +66,58 @@ fn the_scene_has_exactly_four_actuators() {
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(doc["actuators"].as_array().unwrap().len(), 4);
     assert_eq!(doc["gear_ratios"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn every_part_is_a_shape_of_a_named_material_and_every_contact_grips_within_its_published_range() {
+    let out = dnmm(&["inspect", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for body in doc["bodies"].as_array().unwrap() {
+        let name = body["name"].as_str().unwrap();
+        if body["fixed"].as_bool().unwrap() {
+            continue;
+        }
+        let solids = body["solids"].as_array().unwrap();
+        assert!(!solids.is_empty(), "{name} has no parts");
+        let mut sum = 0.0;
+        for p in solids {
+            assert!(p["shape"]["kind"].is_string(), "{name}: {p}");
+            assert!(!p["material"].as_str().unwrap().is_empty(), "{name}: {p}");
+            let rho = p["density_kg_m3"].as_f64().unwrap();
+            assert!((1000.0..=8000.0).contains(&rho), "{name}: {p}");
+            sum += p["mass_kg"].as_f64().unwrap();
+        }
+        // The scene holds the parts' own mass (f32).
+        let mass = body["mass_kg"].as_f64().unwrap();
+        assert!(
+            (mass - sum).abs() <= 1e-5 * sum,
+            "{name}: {mass} kg vs parts {sum} kg"
+        );
+    }
+    let contacts = doc["contacts"].as_array().unwrap();
+    assert_eq!(contacts.len(), 13);
+    for c in contacts {
+        let name = c["name"].as_str().unwrap();
+        let mu = c["friction"].as_f64().unwrap();
+        let range = &c["friction_range"];
+        let (lo, hi) = (
+            range["min"].as_f64().unwrap(),
+            range["max"].as_f64().unwrap(),
+        );
+        assert!(
+            mu >= lo - 1e-6 && mu <= hi + 1e-6,
+            "{name}: μ = {mu} outside [{lo}, {hi}]"
+        );
+        if let Some(p) = c["hertz_pressure_pa"].as_f64() {
+            let limit = c["material_limit_pa"].as_f64().unwrap();
+            assert!(p < limit, "{name}: {p} Pa at rest, limit {limit} Pa");
+        }
+    }
+    // A friction coefficient no dry steel has is refused.
+    let out = dnmm(&["inspect", "--set", "physical.arm.friction=2"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("published range"), "{}", stderr(&out));
 }
 
 #[test]
@@ -171,6 +224,37 @@ fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
         let rows = text.lines().count() - 1;
         assert!((2..60_001).contains(&rows), "{bound}: {rows} rows kept");
     }
+}
+
+#[test]
+fn an_arm_driven_into_the_chassis_or_the_ground_stops_with_the_parts_named() {
+    // The arm's base on the chassis (no mast), link 1 starting 1.2 rad below the horizontal:
+    // its tube reaches through the chassis top to the floor.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("collision.csv");
+    let out = dnmm(&[
+        "run",
+        "--engine",
+        "physical",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--set",
+        "arm.mount_m=[0.0, 0.3]",
+        "--set",
+        "arm.initial_joints_rad=[-1.2, 0.6732, -1.0471975511965976]",
+    ]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("collision at t ="), "{err}");
+    assert!(
+        err.contains("link") && (err.contains("the chassis") || err.contains("the ground")),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.lines().count() >= 2,
+        "the CSV keeps the rows up to the collision"
+    );
 }
 
 #[test]

@@ -93,7 +93,7 @@ fn rotate(q: &[f64], v: [f64; 3]) -> [f64; 3] {
 /// The paper scenario's arm: link lengths (m) and the base [ahead of M, height] (m), as in
 /// `assets/scenarios/paper-orientation.toml`.
 const LINKS_M: [f64; 3] = [0.65, 0.65, 0.2];
-const MOUNT_M: [f64; 2] = [0.0, 0.3];
+const MOUNT_M: [f64; 2] = [0.0, 1.7];
 
 #[test]
 fn a_saved_recording_matches_the_run() {

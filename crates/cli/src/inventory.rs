@@ -25,13 +25,41 @@ pub fn inspect(args: &ScenarioArgs, json: bool) -> Result<ExitCode, Failure> {
 fn format(inv: &Inventory, json: bool) -> String {
     if json {
         let doc = serde_json::json!({
-            "bodies": inv.bodies.iter().map(|b| serde_json::json!({ "name": b.name, "mass_kg": b.mass_kg, "position_m": b.position_m, "fixed": b.fixed })).collect::<Vec<_>>(),
+            "bodies": inv.bodies.iter().map(|b| serde_json::json!({
+                "name": b.name,
+                "mass_kg": b.mass_kg,
+                "position_m": b.position_m,
+                "fixed": b.fixed,
+                "solids": b.solids.iter().map(|p| {
+                    let mut shape = serde_json::Map::new();
+                    shape.insert("kind".to_owned(), serde_json::json!(p.shape));
+                    for (k, v) in &p.dimensions_m {
+                        shape.insert(k.clone(), serde_json::json!(v));
+                    }
+                    serde_json::json!({
+                        "part": p.part,
+                        "shape": shape,
+                        "material": p.material,
+                        "density_kg_m3": p.density_kg_m3,
+                        "mass_kg": p.mass_kg,
+                    })
+                }).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
             "joints": inv.joints.iter().map(|j| serde_json::json!({ "kind": j.kind, "body1": j.bodies[0], "body2": j.bodies[1] })).collect::<Vec<_>>(),
             "colliders": inv.colliders.iter().map(|c| {
                 let shape = c.ball_radius_m.map_or_else(|| serde_json::json!("cuboid"), |r| serde_json::json!({ "ball_radius_m": r }));
                 serde_json::json!({ "body": c.body, "shape": shape, "friction": c.friction })
             }).collect::<Vec<_>>(),
-            "contacts": inv.contacts.iter().map(|c| serde_json::json!({ "name": c.name, "bodies": c.bodies })).collect::<Vec<_>>(),
+            "contacts": inv.contacts.iter().map(|c| serde_json::json!({
+                "name": c.name,
+                "bodies": c.bodies,
+                "materials": c.materials,
+                "friction": c.friction,
+                "friction_range": c.friction_range.map(|(r, source)| serde_json::json!({ "min": r.lo, "max": r.hi, "source": source })),
+                "normal_force_n": c.normal_force_n,
+                "hertz_pressure_pa": c.hertz_pa.map(|(p, _)| p),
+                "material_limit_pa": c.hertz_pa.map(|(_, l)| l),
+            })).collect::<Vec<_>>(),
             "actuators": inv.actuators,
             "springs": inv.springs.iter().map(|s| serde_json::json!({ "name": s.name, "preload_n": s.preload_n, "stiffness_n_m": s.stiffness_n_m })).collect::<Vec<_>>(),
             "gear_ratios": inv.gear_ratios,
@@ -59,7 +87,17 @@ fn format(inv: &Inventory, json: bool) -> String {
         inv.contacts.len()
     );
     for c in &inv.contacts {
-        let _ = writeln!(s, "  {}", c.name);
+        let range = c
+            .friction_range
+            .map_or_else(String::new, |(r, _)| format!(" (published {r})"));
+        let hertz = c.hertz_pa.map_or_else(String::new, |(p, limit)| {
+            format!(", Hertz {:.2} GPa (limit {:.1})", p / 1e9, limit / 1e9)
+        });
+        let _ = writeln!(
+            s,
+            "  {}: {} on {}, μ = {:.2}{range}; {:.0} N at rest{hertz}",
+            c.name, c.materials[0], c.materials[1], c.friction, c.normal_force_n
+        );
     }
     let stiffness = inv.springs.first().map_or(0.0, |s| s.stiffness_n_m);
     let _ = writeln!(
@@ -89,6 +127,23 @@ fn format(inv: &Inventory, json: bool) -> String {
             format!("{:.3} kg", b.mass_kg)
         };
         let _ = writeln!(s, "  {} ({mass})", b.name);
+        for p in &b.solids {
+            let dims: Vec<String> = p
+                .dimensions_m
+                .iter()
+                .map(|(k, v)| format!("{} {:.4}", k.trim_end_matches("_m"), v))
+                .collect();
+            let _ = writeln!(
+                s,
+                "    {}: {} ({} m), {}, {} kg/m³: {:.3} kg",
+                p.part,
+                p.shape,
+                dims.join(", "),
+                p.material,
+                p.density_kg_m3,
+                p.mass_kg
+            );
+        }
     }
     s
 }

@@ -33,6 +33,15 @@ pub enum EngineError {
         /// What was seen.
         what: String,
     },
+    /// Parts that real parts would stop at touched: the arm hit the ground, the chassis or
+    /// itself.
+    #[error("collision at t = {t_s:.6} s: {what}")]
+    Collision {
+        /// Simulation time (s).
+        t_s: f64,
+        /// Which parts.
+        what: String,
+    },
     /// The error-controlled integrator could not meet its tolerance.
     #[error("integrator failed at t = {t_s:.6} s: {what}")]
     Integrator {

@@ -78,15 +78,18 @@ pub struct GearLayout {
     pub w2_in_link_m: Vector3<f64>,
     /// W2 radius (m).
     pub w2_radius_m: f64,
-    /// Axial preload of the sine shaft (N, signed along `shaft_axis`): its W1 presses into
-    /// the sine wheel through a bevel pair, so the axial push is the drive preload over the
-    /// contact normal's axial part.
+    /// Spring force on the sine wheel towards the ball (N). W1 presses the sine wheel into the
+    /// ball too, so the spring adds only what makes the ball contact the gear preload.
+    pub sine_push_n: f64,
+    /// Axial spring force on the sine shaft (N, signed along `shaft_axis`): with D's push on
+    /// W2, it makes the W1 contact's normal force the drive preload.
     pub shaft_push_n: f64,
     /// Joint sphere D centre in K_{i+1} (on joint i+1's axis) and radius (m).
     pub sphere_in_next_m: Vector3<f64>,
     /// Joint sphere radius (m).
     pub sphere_radius_m: f64,
-    /// Preload of D along n̂ into W2 (N, signed).
+    /// Spring force on D along n̂ (N, signed): the part of the drive preload along D's travel,
+    /// so the W2–D contact's normal force is the drive preload.
     pub sphere_push_n: f64,
     /// Contact point sine wheel – W1, in K_i.
     pub contact_sine_w1_in_link_m: Vector3<f64>,
@@ -128,6 +131,7 @@ impl ArmLayout {
         let ec = Vector3::new(delta.sin(), delta.cos(), 0.0);
         let nz = Vector3::z();
         let fd = spec.drive_preload_n;
+        let fg = spec.gear_preload_n;
         let mut gears = Vec::with_capacity(n.saturating_sub(1));
         // Ball centre along n̂ in the K frames, and Π (r_IW/r_OWc) of the cosine shafts so far.
         let mut lateral = 0.0_f64;
@@ -206,10 +210,11 @@ impl ArmLayout {
                 w1_radius_m: r_w1,
                 w2_in_link_m: w2,
                 w2_radius_m: r_w2,
-                shaft_push_n: -fd / axial.abs().max(0.2) * axial.signum(),
+                sine_push_n: fg - fd * u1.dot(&es),
+                shaft_push_n: -fd * (axial + u2.dot(&axis)),
                 sphere_in_next_m: d_center - joint_next,
                 sphere_radius_m: r_d,
-                sphere_push_n: fd / u2.dot(&nz).abs().max(0.2) * u2.dot(&nz).signum(),
+                sphere_push_n: fd * u2.dot(&nz),
                 contact_sine_w1_in_link_m: c1,
                 contact_w2_sphere_in_link_m: c2,
                 cosine,

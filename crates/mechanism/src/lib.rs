@@ -1,6 +1,7 @@
 //! The physical robot's description: platform, arm mechanism, gears, solver settings and
 //! divergence guard, as a scenario's `[physical]` section writes them; the domain of every
-//! field; and the layout computed from a valid description (frames, part centres, rolling
+//! field; the named materials and the parts built of them (masses, inertias, counterweights);
+//! and the layout computed from a valid description (frames, part centres, rolling
 //! radii, contact points, preloads and the gear ratios a_i).
 //!
 //! Pure f64 math, no physics engine and no I/O: the scenario embeds these types (with the
@@ -10,6 +11,9 @@
 
 mod error;
 mod layout;
+pub mod mass;
+pub mod material;
+mod parts;
 mod spec;
 mod validate;
 
@@ -17,6 +21,7 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 pub use error::MechanismError;
 pub use layout::{ArmLayout, CosineShaft, GearLayout, rolling_ratio};
+pub use parts::{ArmBodies, GearBodies, MAST_RADIUS_M, MAST_SIDE_OFFSET_M, PlatformBodies};
 pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
 pub use validate::{Range, validate};
 
@@ -55,6 +60,8 @@ pub struct Robot {
     mount: Mount,
     input_radii_m: Vec<f64>,
     layout: ArmLayout,
+    arm_bodies: ArmBodies,
+    platform_bodies: PlatformBodies,
 }
 
 impl Robot {
@@ -90,12 +97,16 @@ impl Robot {
         validate(&spec, &link_lengths_m)?;
         let input_radii_m = spec.arm.input_radii_for(link_lengths_m.len() - 1);
         let layout = ArmLayout::new(&spec.arm, &link_lengths_m, &input_radii_m);
+        let arm_bodies = ArmBodies::new(&spec.arm, &link_lengths_m, &layout);
+        let platform_bodies = PlatformBodies::new(&spec.platform, Some(&mount));
         Ok(Self {
             spec,
             link_lengths_m,
             mount,
             input_radii_m,
             layout,
+            arm_bodies,
+            platform_bodies,
         })
     }
 
@@ -127,6 +138,18 @@ impl Robot {
     #[must_use]
     pub fn layout(&self) -> &ArmLayout {
         &self.layout
+    }
+
+    /// The arm's bodies as parts of named materials.
+    #[must_use]
+    pub fn arm_bodies(&self) -> &ArmBodies {
+        &self.arm_bodies
+    }
+
+    /// The platform's bodies as parts of named materials.
+    #[must_use]
+    pub fn platform_bodies(&self) -> &PlatformBodies {
+        &self.platform_bodies
     }
 
     /// The gear ratios a_2..a_n the geometry gives.

@@ -53,10 +53,15 @@ pub struct SolverSettings {
     /// motor driving a wheel that drives a ball that drives a loaded wheel) need 2 or more to
     /// pass their impulses along.
     pub pgs_iterations: usize,
-    /// Natural frequency of the contact constraints (Hz). Rapier's default of 30 Hz lets a
-    /// 5 N preload sink the wheels by millimetres into the ball, which unloads the springs;
-    /// 1 kHz keeps penetration at micrometres.
+    /// Natural frequency of the mechanism's contact constraints (Hz). Rapier's contact is a
+    /// spring whose stiffness is the pair's effective mass times (2π f)²: for the 33 g steel
+    /// wheels 10 kHz gives about 1e8 N/m, the Hertz stiffness of steel balls at these loads,
+    /// so the parts sink micrometres as real ones do (1 kHz: 0.1–0.3 mm, which slows the
+    /// rolling stages by that depth over the radius).
     pub contact_hz: f64,
+    /// Natural frequency of the contacts with the fixed ground (Hz): the wheels and casters
+    /// on the floor, where the whole platform's weight sits on each contact.
+    pub ground_contact_hz: f64,
     /// Rapier's length unit (m): scales its tolerances (allowed penetration 0.005 × unit).
     pub length_unit_m: f64,
 }
@@ -65,25 +70,11 @@ impl Default for SolverSettings {
     fn default() -> Self {
         Self {
             dt_s: 1e-3,
-            substeps: 8,
-            pgs_iterations: 8,
-            contact_hz: 1000.0,
-            length_unit_m: 0.01,
-        }
-    }
-}
-
-impl SolverSettings {
-    /// The cheapest setting found that meets every open-loop accuracy target (arm 1° RMS per
-    /// joint without gravity, gear and platform targets): dt = 0.5 ms, 16 substeps, 2 PGS. The
-    /// arm's error follows the substep length (1/32 000 s here) more than the iteration count.
-    #[must_use]
-    pub fn accurate() -> Self {
-        Self {
-            dt_s: 5e-4,
             substeps: 16,
-            pgs_iterations: 2,
-            ..Self::default()
+            pgs_iterations: 6,
+            contact_hz: 10_000.0,
+            ground_contact_hz: 2000.0,
+            length_unit_m: 0.01,
         }
     }
 }
@@ -99,23 +90,26 @@ impl SolverSettings {
 pub struct PlatformSpec {
     /// Chassis box (length, width, height) (m).
     pub chassis_size_m: [f64; 3],
-    /// Chassis mass (kg).
-    pub chassis_mass_kg: f64,
+    /// Wall of the chassis' steel shell (m).
+    pub chassis_wall_m: f64,
+    /// The battery block inside the chassis, centred on the axle midpoint (length, width,
+    /// height) (m).
+    pub battery_size_m: [f64; 3],
     /// Drive wheel radius r (m).
     pub wheel_radius_m: f64,
     /// Distance between the drive wheels' contact points b (m).
     pub wheel_separation_m: f64,
-    /// Drive wheel mass (kg).
-    pub wheel_mass_kg: f64,
-    /// Friction coefficient of the drive wheels on the ground.
+    /// Width of the drive wheels' rubber tyres (m).
+    pub tyre_width_m: f64,
+    /// Radial thickness of the tyres on their aluminium hubs (m).
+    pub tyre_thickness_m: f64,
+    /// Friction coefficient of the rubber tyres on the concrete floor.
     pub wheel_friction: f64,
     /// Caster ball radius (m).
     pub caster_radius_m: f64,
     /// Caster distance ahead of and behind the axle (m).
     pub caster_offset_m: f64,
-    /// Caster ball mass (kg).
-    pub caster_mass_kg: f64,
-    /// Friction coefficient of the casters on the ground.
+    /// Friction coefficient of the nylon caster balls on the floor.
     pub caster_friction: f64,
     /// Wheel servo proportional gain K_p (N·m per rad/s of rate error).
     pub motor_gain_n_m_s: f64,
@@ -129,17 +123,18 @@ pub struct PlatformSpec {
 impl Default for PlatformSpec {
     fn default() -> Self {
         Self {
-            // Long and heavy enough that the arm's ~8 kg swinging out to 1.4 m keeps both
-            // drive wheels loaded.
+            // Long and heavy enough that the arm swinging out to 1.4 m keeps both drive
+            // wheels loaded: a 24 kg shell and a 36 kg battery.
             chassis_size_m: [0.9, 0.4, 0.12],
-            chassis_mass_kg: 60.0,
+            chassis_wall_m: 0.003,
+            battery_size_m: [0.5, 0.3, 0.1],
             wheel_radius_m: 0.1,
             wheel_separation_m: 0.5,
-            wheel_mass_kg: 1.0,
-            wheel_friction: 1.0,
+            tyre_width_m: 0.05,
+            tyre_thickness_m: 0.02,
+            wheel_friction: 0.8,
             caster_radius_m: 0.04,
             caster_offset_m: 0.4,
-            caster_mass_kg: 0.3,
             caster_friction: 0.5,
             motor_gain_n_m_s: 20.0,
             motor_max_torque_n_m: 30.0,
@@ -148,7 +143,8 @@ impl Default for PlatformSpec {
     }
 }
 
-/// Arm mechanism dimensions (m), masses (kg), preloads (N) and motors.
+/// Arm mechanism dimensions (m), preloads (N), friction and motors. Masses follow from the parts'
+/// shapes and materials (`crate::parts`).
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -156,8 +152,10 @@ impl Default for PlatformSpec {
     serde(deny_unknown_fields, default)
 )]
 pub struct ArmSpec {
-    /// Mass of each link (kg), spread along it.
-    pub link_mass_kg: f64,
+    /// Outer radius of the links' aluminium tubes (m).
+    pub link_radius_m: f64,
+    /// Wall of the link tubes (m).
+    pub link_wall_m: f64,
     /// Ball radius r_b (m).
     pub ball_radius_m: f64,
     /// Input wheel radius r_IW of each gear 1..n−1 (m); empty: 0.01 m for gear 1, 0.02 m after.
@@ -180,12 +178,18 @@ pub struct ArmSpec {
     pub drive_preload_n: f64,
     /// Stiffness of the preload springs (N/m).
     pub spring_n_m: f64,
-    /// Friction coefficient of the transmission contacts.
+    /// Friction coefficient of the steel-on-steel transmission contacts.
     pub friction: f64,
-    /// Mass of each wheel (kg); a ball weighs 4 and a shaft 3 of these.
-    pub part_mass_kg: f64,
-    /// Mass of each spring mount (kg).
-    pub mount_mass_kg: f64,
+    /// Radius of the steel shafts (m).
+    pub shaft_radius_m: f64,
+    /// Wall of the hollow bearing-steel parts: the shaft wheels W1, W2 and the joint spheres'
+    /// running rings (m).
+    pub shell_wall_m: f64,
+    /// Whether links 2..n carry counterweights that put each friction-driven joint's distal
+    /// centre of mass on its axis.
+    pub balance_joints: bool,
+    /// Distance of each counterweight from its joint (m).
+    pub counterweight_offset_m: f64,
     /// Arm servo (joint 1 and gear 1's input wheel) proportional gain K_p (N·m per rad/s of
     /// rate error).
     pub motor_gain_n_m_s: f64,
@@ -199,7 +203,8 @@ pub struct ArmSpec {
 impl Default for ArmSpec {
     fn default() -> Self {
         Self {
-            link_mass_kg: 0.6,
+            link_radius_m: 0.02,
+            link_wall_m: 0.003,
             ball_radius_m: 0.02,
             input_radii_m: Vec::new(),
             sine_radius_m: 0.01,
@@ -207,13 +212,15 @@ impl Default for ArmSpec {
             shaft_near_radius_m: 0.02,
             shaft_far_radius_m: 0.03,
             joint_sphere_radius_m: 0.1,
-            gear_preload_n: 300.0,
-            drive_preload_n: 300.0,
+            gear_preload_n: 400.0,
+            drive_preload_n: 400.0,
             spring_n_m: 2_000.0,
-            friction: 2.0,
-            part_mass_kg: 0.2,
-            mount_mass_kg: 0.5,
-            // Stiff enough for an 8 kg arm reaching 1.4 m.
+            friction: 0.6,
+            shaft_radius_m: 0.005,
+            shell_wall_m: 0.003,
+            balance_joints: true,
+            counterweight_offset_m: 0.15,
+            // Stiff enough for the arm reaching 1.4 m.
             motor_gain_n_m_s: 200.0,
             motor_max_torque_n_m: 150.0,
             motor_integral_n_m_rad: 10_000.0,

@@ -2,6 +2,7 @@
 //! outside it is refused with the field named.
 
 use crate::error::MechanismError;
+use crate::material::{BEARING_STEEL, CONCRETE, Material, NYLON, RUBBER, friction_range};
 use crate::spec::PhysicalSpec;
 
 /// An interval of allowed values: `[lo, hi]`, or `(lo, hi]` when `lo_open`.
@@ -31,6 +32,16 @@ impl Range {
     pub const fn non_negative(hi: f64) -> Self {
         Self {
             lo: 0.0,
+            lo_open: false,
+            hi,
+        }
+    }
+
+    /// `[lo, hi]`.
+    #[must_use]
+    pub const fn closed(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
             lo_open: false,
             hi,
         }
@@ -108,6 +119,25 @@ fn unit_of(field: &str) -> &'static str {
         .map_or("", |(_, unit)| unit)
 }
 
+/// `mu` in the published range of the pair `a`–`b`.
+fn friction(field: &str, mu: f64, a: &Material, b: &Material) -> Result<(), MechanismError> {
+    let Some((range, source)) = friction_range(a, b) else {
+        return Ok(());
+    };
+    if range.contains(mu) {
+        Ok(())
+    } else {
+        Err(MechanismError::invalid(
+            field,
+            mu,
+            format!(
+                "must be in {range}, the published range for {} on {} ({source})",
+                a.name, b.name
+            ),
+        ))
+    }
+}
+
 /// Smallest rolling part the layout may size (m).
 const MIN_WHEEL_RADIUS_M: f64 = 1e-3;
 
@@ -124,6 +154,7 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
     let s = &spec.solver;
     Range::positive(0.1).check("solver.dt_s", s.dt_s)?;
     Range::positive(1e6).check("solver.contact_hz", s.contact_hz)?;
+    Range::positive(1e6).check("solver.ground_contact_hz", s.ground_contact_hz)?;
     Range::positive(10.0).check("solver.length_unit_m", s.length_unit_m)?;
     for (field, v) in [
         ("solver.substeps", s.substeps),
@@ -144,9 +175,14 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
     }
     for (field, v, range) in [
         (
-            "platform.chassis_mass_kg",
-            p.chassis_mass_kg,
-            Range::positive(10_000.0),
+            "platform.chassis_wall_m",
+            p.chassis_wall_m,
+            Range::positive(0.1),
+        ),
+        (
+            "platform.tyre_width_m",
+            p.tyre_width_m,
+            Range::positive(2.0),
         ),
         (
             "platform.wheel_radius_m",
@@ -159,16 +195,6 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
             Range::positive(10.0),
         ),
         (
-            "platform.wheel_mass_kg",
-            p.wheel_mass_kg,
-            Range::positive(1_000.0),
-        ),
-        (
-            "platform.wheel_friction",
-            p.wheel_friction,
-            Range::non_negative(10.0),
-        ),
-        (
             "platform.caster_radius_m",
             p.caster_radius_m,
             Range::positive(5.0),
@@ -177,16 +203,6 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
             "platform.caster_offset_m",
             p.caster_offset_m,
             Range::positive(10.0),
-        ),
-        (
-            "platform.caster_mass_kg",
-            p.caster_mass_kg,
-            Range::positive(1_000.0),
-        ),
-        (
-            "platform.caster_friction",
-            p.caster_friction,
-            Range::non_negative(10.0),
         ),
         (
             "platform.motor_gain_n_m_s",
@@ -206,6 +222,30 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
     ] {
         range.check(field, v)?;
     }
+    for (i, v) in p.battery_size_m.iter().enumerate() {
+        Range::positive(10.0).check(&format!("platform.battery_size_m[{i}]"), *v)?;
+        let inside = p.chassis_size_m[i] - 2.0 * p.chassis_wall_m;
+        if *v > inside {
+            return Err(MechanismError::invalid(
+                format!("platform.battery_size_m[{i}]"),
+                v,
+                format!("the battery must fit inside the chassis shell ({inside} m)"),
+            ));
+        }
+    }
+    Range::positive(p.wheel_radius_m).check("platform.tyre_thickness_m", p.tyre_thickness_m)?;
+    friction(
+        "platform.wheel_friction",
+        p.wheel_friction,
+        &RUBBER,
+        &CONCRETE,
+    )?;
+    friction(
+        "platform.caster_friction",
+        p.caster_friction,
+        &NYLON,
+        &CONCRETE,
+    )?;
     if p.caster_radius_m > p.wheel_radius_m {
         return Err(MechanismError::invalid(
             "platform.caster_radius_m",
@@ -228,7 +268,14 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
         Range::positive(1.0).check(&format!("arm.input_radii_m[{i}]"), *r)?;
     }
     for (field, v, range) in [
-        ("arm.link_mass_kg", a.link_mass_kg, Range::positive(1_000.0)),
+        ("arm.link_radius_m", a.link_radius_m, Range::positive(0.5)),
+        ("arm.shaft_radius_m", a.shaft_radius_m, Range::positive(0.1)),
+        ("arm.shell_wall_m", a.shell_wall_m, Range::positive(0.1)),
+        (
+            "arm.counterweight_offset_m",
+            a.counterweight_offset_m,
+            Range::positive(1.0),
+        ),
         ("arm.ball_radius_m", a.ball_radius_m, Range::positive(1.0)),
         ("arm.sine_radius_m", a.sine_radius_m, Range::positive(1.0)),
         (
@@ -262,13 +309,6 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
             Range::non_negative(1e6),
         ),
         ("arm.spring_n_m", a.spring_n_m, Range::positive(1e9)),
-        ("arm.friction", a.friction, Range::non_negative(10.0)),
-        ("arm.part_mass_kg", a.part_mass_kg, Range::positive(1_000.0)),
-        (
-            "arm.mount_mass_kg",
-            a.mount_mass_kg,
-            Range::positive(1_000.0),
-        ),
         (
             "arm.motor_gain_n_m_s",
             a.motor_gain_n_m_s,
@@ -286,6 +326,24 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
         ),
     ] {
         range.check(field, v)?;
+    }
+    Range::positive(a.link_radius_m).check("arm.link_wall_m", a.link_wall_m)?;
+    friction("arm.friction", a.friction, &BEARING_STEEL, &BEARING_STEEL)?;
+    // The hollow wheels must be hollow, and the shafts thinner than their wheels.
+    let smallest_shell = a.shaft_near_radius_m.min(a.shaft_far_radius_m);
+    if a.shell_wall_m >= smallest_shell {
+        return Err(MechanismError::invalid(
+            "arm.shell_wall_m",
+            a.shell_wall_m,
+            format!("must be thinner than the shaft wheels' radius ({smallest_shell} m)"),
+        ));
+    }
+    if a.shaft_radius_m >= a.sine_radius_m.min(smallest_shell) {
+        return Err(MechanismError::invalid(
+            "arm.shaft_radius_m",
+            a.shaft_radius_m,
+            "must be smaller than the wheels it carries",
+        ));
     }
     // The cosine shaft is offset from its joint by r_b + r_OWc, which must fit within every
     // geared link with room for the next ball.

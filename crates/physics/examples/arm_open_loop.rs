@@ -1,7 +1,7 @@
 //! The physical arm on a fixed base under open-loop inputs, against the ideal model (3)–(4)
 //! with the gear ratios its geometry gives:
 //! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1|hold] [trace | trace-interval-in-steps]`,
-//! and any of `link_kg=… part_kg=… mount_kg=… joint_sphere=… gear_preload=… drive_preload=…
+//! and any of `counterweight=… balance=0|1 ball=… sine=… cosine=… input1=… joint_sphere=… gear_preload=… drive_preload=…
 //! friction=… motor_gain=… motor_torque=… motor_integral=… spring=… shaft_far=… shaft_near=…`
 //! and `q0=θ1,θ2,θ3`
 //! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=…` for the solver. Prints the RMS
@@ -51,9 +51,12 @@ fn main() {
             "dt" => settings.dt_s = v,
             "fbias" => friction_in_bias = Some(v as usize),
             "stab" => stab = Some(v as usize),
-            "link_kg" => spec.link_mass_kg = v,
-            "part_kg" => spec.part_mass_kg = v,
-            "mount_kg" => spec.mount_mass_kg = v,
+            "counterweight" => spec.counterweight_offset_m = v,
+            "ball" => spec.ball_radius_m = v,
+            "sine" => spec.sine_radius_m = v,
+            "cosine" => spec.cosine_radius_m = v,
+            "input1" => spec.input_radii_m = vec![v, 0.02],
+            "balance" => spec.balance_joints = v != 0.0,
             "joint_sphere" => spec.joint_sphere_radius_m = v,
             "gear_preload" => spec.gear_preload_n = v,
             "drive_preload" => spec.drive_preload_n = v,
@@ -68,6 +71,26 @@ fn main() {
         }
     }
     let mut rig = ArmRig::new(spec, vec![0.65, 0.65, 0.2], &settings, gravity, &q0).unwrap();
+    if args.get(3).is_some_and(|a| a == "stages") {
+        for st in rig.stage_ratios(0.5, 2.0, 1.0) {
+            println!(
+                "{}: measured {:.5} design {:.5} error {:+.3} %",
+                st.name,
+                st.measured,
+                st.design,
+                100.0 * st.error()
+            );
+        }
+        for b in &rig.arm.bodies {
+            let w = rig.world.bodies[b.handle].angvel();
+            let p = rig.world.bodies[b.handle].translation();
+            println!(
+                "  {}: ω ({:.4} {:.4} {:.4}) at ({:.4} {:.4} {:.4})",
+                b.name, w.x, w.y, w.z, p.x, p.y, p.z
+            );
+        }
+        return;
+    }
     // Solver switches for experiments; the assembly ran with the defaults.
     if let Some(f) = friction_in_bias {
         rig.world.integration_parameters.friction_in_bias_pass = f == 1;

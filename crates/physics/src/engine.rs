@@ -7,6 +7,7 @@
 
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
+use crate::contact::contact_reading;
 use crate::convert::{f32_of, f64_of};
 use crate::platform::Platform;
 use crate::world::new_world;
@@ -90,6 +91,7 @@ impl PhysicalEngine {
         let mut platform = Platform::build(
             &mut world,
             spec.platform,
+            robot.platform_bodies().clone(),
             pose.x_m,
             pose.y_m,
             pose.theta_rad,
@@ -283,6 +285,25 @@ impl PhysicalEngine {
         out
     }
 
+    /// What a body is made of (`None` for the ground).
+    #[must_use]
+    pub fn body_part(&self, h: RigidBodyHandle) -> Option<&dnmm_mechanism::mass::PartBody> {
+        let p = &self.platform;
+        if h == p.chassis {
+            Some(&p.parts.chassis)
+        } else if p.wheels.contains(&h) {
+            Some(&p.parts.wheel)
+        } else if p.casters.contains(&h) {
+            Some(&p.parts.caster)
+        } else {
+            self.arm
+                .bodies
+                .iter()
+                .find(|b| b.handle == h)
+                .map(|b| &b.part)
+        }
+    }
+
     /// The name of a body.
     #[must_use]
     pub fn body_name(&self, h: RigidBodyHandle) -> String {
@@ -388,6 +409,27 @@ impl PhysicalEngine {
         f64_of(self.world.integration_parameters.max_linear_velocity())
     }
 
+    /// The first arm part that touches what it must not, named: a link or counterweight on the
+    /// ground, the chassis or the mast.
+    #[must_use]
+    pub fn collision(&self) -> Option<String> {
+        let p = &self.platform;
+        if let Some((name, _)) = self
+            .arm
+            .structure
+            .iter()
+            .find(|(_, c)| contact_reading(&self.world, p.ground_collider, *c).touching)
+        {
+            return Some(format!("{name} touches the ground"));
+        }
+        self.arm.structure.iter().find_map(|(a, ca)| {
+            p.structure_colliders
+                .iter()
+                .any(|c| contact_reading(&self.world, *c, *ca).touching)
+                .then(|| format!("{a} touches the chassis or its mast"))
+        })
+    }
+
     fn check(&self) -> Result<(), EngineError> {
         let g = &self.robot.spec().guard;
         for (_, body) in self.world.bodies.iter() {
@@ -418,6 +460,12 @@ impl PhysicalEngine {
                     "a body spins at {spin:.1} rad/s (bound {} rad/s)",
                     g.max_spin_rad_s
                 ),
+            });
+        }
+        if let Some(what) = self.collision() {
+            return Err(EngineError::Collision {
+                t_s: self.t_s,
+                what,
             });
         }
         for (c, gap) in self

@@ -2,17 +2,53 @@
 //! the mechanism relies on, the motors (read from the scene, so a stray one shows), springs and
 //! the gear ratios. The CLI only formats it (`dnmm inspect`).
 
+use crate::contact::contact_reading;
 use crate::convert::f64_of;
 use crate::engine::PhysicalEngine;
+use dnmm_mechanism::mass::Solid;
+use dnmm_mechanism::material::{
+    BEARING_STEEL, CONCRETE, Material, NYLON, RUBBER, friction_range, hertz,
+};
 use rapier3d::prelude::*;
+
+fn solid_entry(s: &Solid) -> SolidEntry {
+    let (shape, dims) = s.shape.describe();
+    SolidEntry {
+        part: s.part.to_owned(),
+        shape: shape.to_owned(),
+        dimensions_m: dims.into_iter().map(|(k, v)| (k.to_owned(), v)).collect(),
+        material: s.material.name.to_owned(),
+        density_kg_m3: s.material.density_kg_m3,
+        mass_kg: s.mass_kg(),
+    }
+}
+
+/// One solid of a body: a shape of a named material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolidEntry {
+    /// What it is ("tyre", "counterweight").
+    pub part: String,
+    /// Shape kind ("sphere", "hollow sphere", "tube", …).
+    pub shape: String,
+    /// The shape's dimensions (m), named.
+    pub dimensions_m: Vec<(String, f64)>,
+    /// Material name.
+    pub material: String,
+    /// Its density (kg/m³).
+    pub density_kg_m3: f64,
+    /// The solid's mass (kg): its shape's volume times the density.
+    pub mass_kg: f64,
+}
 
 /// One rigid body.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodyEntry {
     /// Its name.
     pub name: String,
-    /// Mass (kg); 0 for the fixed ground.
+    /// Mass (kg) as the scene holds it; 0 for the fixed ground.
     pub mass_kg: f64,
+    /// What it is made of; the solids' masses add up to `mass_kg`.
+    pub solids: Vec<SolidEntry>,
     /// Position of its origin (m, Rapier frame).
     pub position_m: [f64; 3],
     /// Whether it is fixed.
@@ -46,6 +82,18 @@ pub struct ContactEntry {
     pub name: String,
     /// The two bodies in contact.
     pub bodies: [String; 2],
+    /// Their materials at the contact.
+    pub materials: [String; 2],
+    /// The friction coefficient the scene applies to the pair (after Rapier's combine rule).
+    pub friction: f64,
+    /// The published range for the pair, and its source.
+    pub friction_range: Option<(dnmm_mechanism::Range, &'static str)>,
+    /// Normal force in the scene's current state (N): after assembly, the preload.
+    pub normal_force_n: f64,
+    /// Hertz peak pressure of that force between the pair's spheres in their materials (Pa),
+    /// and the material's static limit (Pa); `None` for the contacts with the floor, which are
+    /// not sphere on sphere in reality.
+    pub hertz_pa: Option<(f64, f64)>,
 }
 
 /// A preload spring (a constant-target position motor on a mount).
@@ -95,9 +143,14 @@ impl PhysicalEngine {
             .into_iter()
             .map(|(h, name)| {
                 let b = &world.bodies[h];
+                let solids = self
+                    .body_part(h)
+                    .map(|p| p.solids.iter().map(solid_entry).collect())
+                    .unwrap_or_default();
                 BodyEntry {
                     name,
                     mass_kg: f64_of(b.mass()),
+                    solids,
                     position_m: v3(b.translation()),
                     fixed: b.is_fixed(),
                 }
@@ -139,20 +192,68 @@ impl PhysicalEngine {
                 .parent()
                 .map_or_else(String::new, |b| self.body_name(b))
         };
+        let pair_friction = |a: ColliderHandle, b: ColliderHandle| {
+            let (ca, cb) = (&world.colliders[a], &world.colliders[b]);
+            f64_of(CoefficientCombineRule::combine(
+                ca.friction(),
+                cb.friction(),
+                ca.friction_combine_rule(),
+                cb.friction_combine_rule(),
+            ))
+        };
+        let entry = |name: String, [a, b]: [ColliderHandle; 2], [ma, mb]: [&Material; 2]| {
+            let normal_force_n = contact_reading(world, a, b).normal_force_n;
+            let radius = |h: ColliderHandle| {
+                world.colliders[h]
+                    .shape()
+                    .as_ball()
+                    .map(|s| f64_of(s.radius))
+            };
+            let spheres = world.colliders[b].parent() != Some(self.platform.ground);
+            let hertz_pa = match (radius(a), radius(b)) {
+                (Some(ra), Some(rb)) if spheres => Some((
+                    hertz(normal_force_n, (ra, ma), (rb, mb)).pressure_pa,
+                    ma.contact_limit_pa.min(mb.contact_limit_pa),
+                )),
+                _ => None,
+            };
+            ContactEntry {
+                name,
+                bodies: [body_of(a), body_of(b)],
+                materials: [ma.name.to_owned(), mb.name.to_owned()],
+                friction: pair_friction(a, b),
+                friction_range: friction_range(ma, mb),
+                normal_force_n,
+                hertz_pa,
+            }
+        };
         let mut contacts: Vec<ContactEntry> = self
             .arm
             .contacts
             .iter()
-            .map(|c| ContactEntry {
-                name: c.name.clone(),
-                bodies: c.colliders.map(body_of),
+            .map(|c| {
+                entry(
+                    c.name.clone(),
+                    c.colliders,
+                    [&BEARING_STEEL, &BEARING_STEEL],
+                )
             })
             .collect();
-        for side in ["left wheel", "right wheel", "front caster", "rear caster"] {
-            contacts.push(ContactEntry {
-                name: format!("{side} – ground"),
-                bodies: [side.to_owned(), "ground".to_owned()],
-            });
+        let p = &self.platform;
+        let ground = p.ground_collider;
+        for (i, side) in ["left wheel", "right wheel"].iter().enumerate() {
+            contacts.push(entry(
+                format!("{side} – ground"),
+                [p.wheel_colliders[i], ground],
+                [&RUBBER, &CONCRETE],
+            ));
+        }
+        for (i, side) in ["front caster", "rear caster"].iter().enumerate() {
+            contacts.push(entry(
+                format!("{side} – ground"),
+                [p.caster_colliders[i], ground],
+                [&NYLON, &CONCRETE],
+            ));
         }
         let stiffness_n_m = self.robot().spec().arm.spring_n_m;
         let springs = self

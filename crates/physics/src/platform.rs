@@ -9,8 +9,8 @@
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
 use crate::servo::Servo;
-use crate::world::{moving_body, sphere_mass};
-use dnmm_mechanism::PlatformSpec;
+use crate::world::{mass_properties, moving_body};
+use dnmm_mechanism::{PlatformBodies, PlatformSpec};
 use nalgebra::Vector3;
 use rapier3d::prelude::*;
 
@@ -19,12 +19,18 @@ use rapier3d::prelude::*;
 pub struct Platform {
     /// The spec it was built from.
     pub spec: PlatformSpec,
+    /// Its bodies as parts of named materials.
+    pub parts: PlatformBodies,
     /// The fixed ground.
     pub ground: RigidBodyHandle,
     /// The ground's collider.
     pub ground_collider: ColliderHandle,
     /// The chassis (origin at the axle midpoint M).
     pub chassis: RigidBodyHandle,
+    /// Its box collider (it touches nothing but a stray arm).
+    pub chassis_collider: ColliderHandle,
+    /// The chassis box's and the mast's colliders.
+    pub structure_colliders: Vec<ColliderHandle>,
     /// Left and right drive wheels.
     pub wheels: [RigidBodyHandle; 2],
     /// Their colliders.
@@ -43,12 +49,35 @@ pub struct Platform {
 pub const GROUND_GROUP: Group = Group::GROUP_1;
 /// Collision group of the parts that roll on the ground.
 pub const ROLLER_GROUP: Group = Group::GROUP_2;
+/// Collision group of the arm's structure: links and counterweights, which touch the ground or
+/// the platform only when something has gone wrong. The links lie in planes stacked along the
+/// joint axes, so they pass each other.
+pub const ARM_GROUP: Group = Group::GROUP_3;
+/// Collision group of the platform's structure: the chassis box and the mast.
+pub const PLATFORM_GROUP: Group = Group::GROUP_4;
+
+/// Collision groups of an arm structure collider.
+#[must_use]
+pub fn arm_structure_groups() -> InteractionGroups {
+    InteractionGroups::new(
+        ARM_GROUP,
+        GROUND_GROUP | PLATFORM_GROUP,
+        InteractionTestMode::And,
+    )
+}
+
+/// Collision groups of a platform structure collider.
+#[must_use]
+pub fn platform_structure_groups() -> InteractionGroups {
+    InteractionGroups::new(PLATFORM_GROUP, ARM_GROUP, InteractionTestMode::And)
+}
 
 impl Platform {
     /// Builds the ground and the platform with M at (x, y) heading θ.
     pub fn build(
         world: &mut PhysicsWorld,
         spec: PlatformSpec,
+        parts: PlatformBodies,
         x_m: f64,
         y_m: f64,
         theta_rad: f64,
@@ -62,7 +91,7 @@ impl Platform {
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .collision_groups(InteractionGroups::new(
                     GROUND_GROUP,
-                    ROLLER_GROUP,
+                    ROLLER_GROUP | ARM_GROUP,
                     InteractionTestMode::And,
                 )),
             Some(ground),
@@ -71,16 +100,31 @@ impl Platform {
         let rotation = Rotation::from_rotation_z(f32_of(theta_rad));
         let origin = Vector::new(f32_of(x_m), f32_of(y_m), r);
         let pose = Pose::from_parts(origin, rotation);
-        let [lx, ly, lz] = spec.chassis_size_m.map(f32_of);
         let chassis = world.insert_body(
             moving_body()
                 .pose(pose)
                 .can_sleep(false)
-                .additional_mass_properties(MassProperties::from_cuboid(
-                    f32_of(spec.chassis_mass_kg) / (lx * ly * lz),
-                    Vector::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
-                )),
+                .additional_mass_properties(mass_properties(&parts.chassis.mass_model())),
         );
+        let [lx, ly, lz] = spec.chassis_size_m.map(|v| 0.5 * f32_of(v));
+        let chassis_collider = world.insert_collider(
+            ColliderBuilder::cuboid(lx, ly, lz)
+                .density(0.0)
+                .collision_groups(platform_structure_groups()),
+            Some(chassis),
+        );
+        let mut structure_colliders = vec![chassis_collider];
+        if let Some([bottom, top]) = parts.mast_m {
+            let half = 0.5 * f32_of(top.z - bottom.z);
+            let mast = world.insert_collider(
+                ColliderBuilder::capsule_z(half, f32_of(dnmm_mechanism::MAST_RADIUS_M))
+                    .translation(crate::convert::to_rapier(0.5 * (bottom + top)))
+                    .density(0.0)
+                    .collision_groups(platform_structure_groups()),
+                Some(chassis),
+            );
+            structure_colliders.push(mast);
+        }
         let roller_groups =
             InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
         let half_b = 0.5 * f32_of(spec.wheel_separation_m);
@@ -90,10 +134,7 @@ impl Platform {
             let wheel = world.insert_body(
                 moving_body()
                     .pose(Pose::from_parts(pose * local, rotation))
-                    .additional_mass_properties(sphere_mass(
-                        spec.wheel_mass_kg,
-                        spec.wheel_radius_m,
-                    ))
+                    .additional_mass_properties(mass_properties(&parts.wheel.mass_model()))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );
@@ -124,10 +165,7 @@ impl Platform {
             let caster = world.insert_body(
                 moving_body()
                     .pose(Pose::from_parts(pose * local, rotation))
-                    .additional_mass_properties(sphere_mass(
-                        spec.caster_mass_kg,
-                        spec.caster_radius_m,
-                    ))
+                    .additional_mass_properties(mass_properties(&parts.caster.mass_model()))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );
@@ -160,9 +198,12 @@ impl Platform {
         });
         Self {
             spec,
+            parts,
             ground,
             ground_collider,
             chassis,
+            chassis_collider,
+            structure_colliders,
             wheels: [wheels[0].0, wheels[1].0],
             wheel_colliders: [wheels[0].1, wheels[1].1],
             wheel_joints: [wheels[0].2, wheels[1].2],

@@ -1,7 +1,9 @@
 //! The Rapier world with the solver settings rolling contacts need.
 
 use crate::convert::f32_of;
+use dnmm_mechanism::mass::MassModel;
 use dnmm_mechanism::{Guard, SolverSettings};
+use nalgebra::{Rotation3, UnitQuaternion};
 use rapier3d::prelude::*;
 
 /// Rapier's linear speed cap over the guard's bound: the guard stops a run with a report long
@@ -29,7 +31,7 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
     p.num_internal_pgs_iterations = settings.pgs_iterations;
     // Damping ratio as Rapier's default: overdamped contacts do not bounce.
     p.contact_softness = SpringCoefficients::new(f32_of(settings.contact_hz), 10.0);
-    p.static_contact_softness = SpringCoefficients::new(2.0 * f32_of(settings.contact_hz), 10.0);
+    p.static_contact_softness = SpringCoefficients::new(f32_of(settings.ground_contact_hz), 10.0);
     // Rapier caps the penetration-correcting velocity at 3 length units/s (3 cm/s here). A
     // contact whose load needs more bias than that to balance (measured: above ~500 N on the
     // 0.2 kg sine wheels, which the W1 bevel pair presses into the ball on top of their own
@@ -48,6 +50,29 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
 /// bound, which reports, is the only one.
 pub fn moving_body() -> RigidBodyBuilder {
     RigidBodyBuilder::dynamic().allow_fast_rotation(true)
+}
+
+/// Rapier's mass properties of a body's mass model (principal axes from the f64 tensor).
+#[must_use]
+pub fn mass_properties(model: &MassModel) -> MassProperties {
+    let eig = model.inertia_kg_m2.symmetric_eigen();
+    let mut axes = eig.eigenvectors;
+    let mut moments = eig.eigenvalues;
+    if axes.determinant() < 0.0 {
+        axes.swap_columns(1, 2);
+        moments.swap_rows(1, 2);
+    }
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(axes));
+    MassProperties::with_principal_inertia_frame(
+        crate::convert::to_rapier(model.com_m),
+        f32_of(model.mass_kg),
+        Vector::new(
+            f32_of(moments.x.max(0.0)),
+            f32_of(moments.y.max(0.0)),
+            f32_of(moments.z.max(0.0)),
+        ),
+        Rotation::from_xyzw(f32_of(q.i), f32_of(q.j), f32_of(q.k), f32_of(q.w)),
+    )
 }
 
 /// Mass properties of a solid sphere of `kg` and `radius_m` about its centre (I = 2/5 m r²).

@@ -3,16 +3,10 @@
 //! base, from (0.3, 0.6732, −π/3). Every joint but the first moves only through rolling
 //! contacts, so the joint-angle difference measures how well Rapier realizes the ball gears.
 //!
-//! At the accurate solver setting (`SolverSettings::accurate()`: dt = 0.5 ms, 16 substeps, 2 PGS
-//! iterations; docs/physical-robot.md) the 1° RMS per joint is met with
-//! gravity off (measured 0.04°, 0.75°, 0.54°), and with gravity on the stated figure is 1.2°
-//! (measured 0.13°, 0.91°, 0.92°: the preload springs and servos hold the arm's weight with
-//! little sag). The default setting (1 ms, 8, 8) is faster and looser (0.04°, 1.37°, 2.59°);
-//! it is not judged here.
-//! The bounds bite: with the model's gear ratios 1 % high, both tests fail (checked by hand:
-//! 1.16° and 1.30° on joint 2). With them 1 % low both pass, and better (0.45°, 0.27° without
-//! gravity): the physical stages run slow by about that much (creep in the loaded contacts), a
-//! gap this test reports rather than fits away.
+//! At the default solver setting the target is 1° RMS per joint, with gravity off and on (the
+//! counterweights put the weight beyond joints 2 and 3 on their axes; joint 1's servo holds
+//! the rest). A second test measures every rolling stage's ratio in the arm itself, with joint 1
+//! held and gear 1's input turning steadily, against the layout's: within 0.5 %.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -24,7 +18,7 @@ fn rms_deg(gravity_m_s2: f64) -> Vec<f64> {
     let mut rig = ArmRig::new(
         ArmSpec::default(),
         vec![0.65, 0.65, 0.2],
-        &SolverSettings::accurate(),
+        &SolverSettings::default(),
         gravity_m_s2,
         &[0.3, 0.6732, -std::f64::consts::FRAC_PI_3],
     )
@@ -46,5 +40,33 @@ fn without_gravity_every_joint_follows_the_ideal_arm_within_one_degree_rms() {
 fn with_gravity_every_joint_follows_the_ideal_arm_within_the_stated_figure() {
     let rms = rms_deg(9.81);
     eprintln!("gravity on: RMS joint-angle difference {rms:.3?} °");
-    assert!(rms.iter().all(|r| *r < 1.2), "{rms:?}");
+    assert!(rms.iter().all(|r| *r < 1.0), "{rms:?}");
+}
+
+#[test]
+fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
+    // Joint 1 held at 0.6 rad, gear 1's input at 1 rad/s: every stage turns steadily.
+    let mut rig = ArmRig::new(
+        ArmSpec::default(),
+        vec![0.65, 0.65, 0.2],
+        &SolverSettings::default(),
+        9.81,
+        &[0.6, 0.7, -1.0],
+    )
+    .unwrap();
+    let stages = rig.stage_ratios(0.5, 2.0, 1.0);
+    for s in &stages {
+        eprintln!(
+            "{}: measured {:.5}, geometry {:.5} ({:+.2} %)",
+            s.name,
+            s.measured,
+            s.design,
+            100.0 * s.error()
+        );
+    }
+    assert_eq!(stages.len(), 7);
+    assert!(
+        stages.iter().all(|s| s.error().abs() < 5e-3),
+        "a stage off by more than 0.5 %"
+    );
 }

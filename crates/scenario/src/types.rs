@@ -391,7 +391,7 @@ pub struct ArmController {
 }
 
 fn default_mount() -> [f64; 2] {
-    [0.0, 0.3]
+    [0.0, 1.7]
 }
 fn default_lambda() -> [[f64; 2]; 2] {
     [[1.0, 0.0], [0.0, 1.0]]

@@ -4,8 +4,10 @@
 use super::{Arm, MechanismContact, NamedBody};
 use crate::convert::f32_of;
 use crate::convert::{from_rapier_pose, to_rapier};
+use crate::platform::arm_structure_groups;
 use crate::servo::Servo;
-use crate::world::{moving_body, sphere_mass};
+use crate::world::{mass_properties, moving_body};
+use dnmm_mechanism::mass::{PartBody, Shape};
 use dnmm_mechanism::{ArmSpec, Robot};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -33,22 +35,9 @@ fn pose_of(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
-/// A shaft of `kg` and `length_m` spinning about its own axis (local `axis`).
-fn shaft_mass(kg: f64, length_m: f64, radius_m: f64, axis: Vector3<f64>) -> MassProperties {
-    let along = 0.5 * kg * radius_m * radius_m;
-    let across = kg * length_m * length_m / 12.0 + 0.25 * kg * radius_m * radius_m;
-    // Principal inertia in a frame whose x is the shaft axis, rotated into the body frame.
-    let rot = UnitQuaternion::rotation_between(&Vector3::x(), &axis)
-        .unwrap_or_else(UnitQuaternion::identity);
-    let mut mp = MassProperties::new(
-        Vector::ZERO,
-        f32_of(kg),
-        Vector::new(f32_of(along), f32_of(across), f32_of(across)),
-    );
-    mp.principal_inertia_local_frame =
-        Rotation::from_xyzw(f32_of(rot.i), f32_of(rot.j), f32_of(rot.k), f32_of(rot.w));
-    mp
-}
+/// Damping ratio of the preload springs on the parts they carry: critical, so a contact that
+/// opens closes again without ringing.
+const SPRING_DAMPING_RATIO: f64 = 1.0;
 
 struct Builder<'w> {
     world: &'w mut PhysicsWorld,
@@ -56,6 +45,7 @@ struct Builder<'w> {
     bodies: Vec<NamedBody>,
     contacts: Vec<MechanismContact>,
     springs: Vec<(String, f64)>,
+    structure: Vec<(String, ColliderHandle)>,
     next_group: u32,
 }
 
@@ -71,27 +61,27 @@ impl Builder<'_> {
         self.world.insert_impulse_joint(parent, child, joint)
     }
 
-    /// A fresh collision group for one contact pair (bits 3..32; 1 and 2 are the ground's).
+    /// A fresh collision group for one contact pair (bits 5..32; 1 and 2 are the ground's and
+    /// the rollers', 3 and 4 the arm's and the platform's structure).
     fn pair_group(&mut self) -> Group {
-        let bit = 2 + (self.next_group % 30);
+        let bit = 4 + (self.next_group % 28);
         self.next_group += 1;
         Group::from_bits_truncate(1 << bit)
     }
 
-    fn body(
-        &mut self,
-        name: String,
-        pose: &Isometry3<f64>,
-        mass: MassProperties,
-    ) -> RigidBodyHandle {
+    fn body(&mut self, part: &PartBody, pose: &Isometry3<f64>) -> RigidBodyHandle {
         let h = self.world.insert_body(
             moving_body()
                 .pose(pose_of(pose))
-                .additional_mass_properties(mass)
+                .additional_mass_properties(mass_properties(&part.mass_model()))
                 .allow_fast_rotation(true)
                 .can_sleep(false),
         );
-        self.bodies.push(NamedBody { name, handle: h });
+        self.bodies.push(NamedBody {
+            name: part.name.clone(),
+            handle: h,
+            part: part.clone(),
+        });
         h
     }
 
@@ -131,7 +121,8 @@ impl Builder<'_> {
         travel_m: f32,
     ) -> ImpulseJointHandle {
         let k = f32_of(self.spec.spring_n_m);
-        let damping = 2.0 * (k * 0.03).sqrt();
+        let kg = self.world.bodies[child].mass();
+        let damping = 2.0 * f32_of(SPRING_DAMPING_RATIO) * (k * kg).sqrt();
         let joint = GenericJointBuilder::new(locked)
             .local_frame1(pose_of(&Isometry3::from_parts(
                 Translation3::from(center_link),
@@ -152,7 +143,7 @@ impl Builder<'_> {
     /// constant-target spring pushes it with `force_n` (N, signed along `dir_link`).
     fn spring_mount(
         &mut self,
-        name: &str,
+        part: &PartBody,
         link: RigidBodyHandle,
         world_from_link: &Isometry3<f64>,
         center_link: Vector3<f64>,
@@ -160,11 +151,7 @@ impl Builder<'_> {
         force_n: f64,
     ) -> RigidBodyHandle {
         let pose = world_from_link * Translation3::from(center_link);
-        let mount = self.body(
-            format!("{name} mount"),
-            &pose,
-            sphere_mass(self.spec.mount_mass_kg, 0.03),
-        );
+        let mount = self.body(part, &pose);
         let basis = UnitQuaternion::rotation_between(&Vector3::x(), &dir_link.normalize())
             .unwrap_or_else(|| {
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
@@ -178,7 +165,7 @@ impl Builder<'_> {
             force_n,
             0.01,
         );
-        self.springs.push((format!("{name} mount"), force_n.abs()));
+        self.springs.push((part.name.clone(), force_n.abs()));
         mount
     }
 
@@ -190,13 +177,12 @@ impl Builder<'_> {
     #[allow(clippy::too_many_arguments)]
     fn mounted_wheel(
         &mut self,
-        name: &str,
+        part: &PartBody,
         link: RigidBodyHandle,
         world_from_link: &Isometry3<f64>,
         center_link: Vector3<f64>,
         axis_link: Vector3<f64>,
         spring: (Vector3<f64>, f64),
-        mass: MassProperties,
     ) -> (RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle) {
         let spin = axis_link.normalize();
         let along = spring.0.normalize();
@@ -211,12 +197,11 @@ impl Builder<'_> {
             | JointAxesMask::ANG_X
             | JointAxesMask::ANG_Z;
         let (wheel, j) = self.sprung_body(
-            name,
+            part,
             (link, world_from_link, center_link),
             basis,
             locked,
             (force_n, 0.05),
-            mass,
         );
         (link, wheel, j)
     }
@@ -225,17 +210,17 @@ impl Builder<'_> {
     /// axes fixed and a constant-target spring of `force_n` along the frame's x.
     fn sprung_body(
         &mut self,
-        name: &str,
+        part: &PartBody,
         (link, world_from_link, center_link): (RigidBodyHandle, &Isometry3<f64>, Vector3<f64>),
         basis: UnitQuaternion<f64>,
         locked: JointAxesMask,
         (force_n, travel_m): (f64, f32),
-        mass: MassProperties,
     ) -> (RigidBodyHandle, ImpulseJointHandle) {
         let pose = world_from_link * Translation3::from(center_link);
-        let body = self.body(name.to_owned(), &pose, mass);
+        let body = self.body(part, &pose);
         let j = self.spring_joint(link, body, center_link, basis, locked, force_n, travel_m);
-        self.springs.push((format!("{name} spring"), force_n.abs()));
+        self.springs
+            .push((format!("{} spring", part.name), force_n.abs()));
         (body, j)
     }
 }
@@ -249,13 +234,12 @@ impl Builder<'_> {
     #[allow(clippy::too_many_arguments)]
     fn axial_shaft(
         &mut self,
-        name: &str,
+        part: &PartBody,
         link: RigidBodyHandle,
         world_from_link: &Isometry3<f64>,
         center_link: Vector3<f64>,
         axis_link: Vector3<f64>,
         force_n: f64,
-        mass: MassProperties,
     ) -> RigidBodyHandle {
         let axis = axis_link.normalize();
         let any = if axis.x.abs() < 0.9 {
@@ -271,12 +255,11 @@ impl Builder<'_> {
             | JointAxesMask::ANG_Y
             | JointAxesMask::ANG_Z;
         self.sprung_body(
-            name,
+            part,
             (link, world_from_link, center_link),
             basis,
             locked,
             (force_n, AXIAL_SHAFT_TRAVEL_M),
-            mass,
         )
         .0
     }
@@ -328,20 +311,43 @@ impl Arm {
             bodies: Vec::new(),
             contacts: Vec::new(),
             springs: Vec::new(),
+            structure: Vec::new(),
             next_group: 0,
         };
         let mut links = Vec::with_capacity(n);
         let mut joints = Vec::with_capacity(n);
+        let parts = robot.arm_bodies();
         for i in 0..n {
-            let l = links_m[i];
-            let m = f32_of(spec.link_mass_kg);
-            let ixx = (m * f32_of(l * l) / 12.0).max(1e-4);
-            let mass = MassProperties::new(
-                Vector::new(0.5 * f32_of(l), 0.0, 0.0),
-                m,
-                Vector::new(1e-4, ixx, ixx),
+            let h = b.body(&parts.links[i], &k_frames[i]);
+            // The tube as a capsule from joint to joint, and its counterweight.
+            let l = f32_of(links_m[i]);
+            let tube = b.world.insert_collider(
+                ColliderBuilder::capsule_x(0.5 * l, f32_of(spec.link_radius_m))
+                    .translation(Vector::new(0.5 * l, 0.0, 0.0))
+                    .density(0.0)
+                    .collision_groups(arm_structure_groups()),
+                Some(h),
             );
-            let h = b.body(format!("link {}", i + 1), &k_frames[i], mass);
+            b.structure.push((format!("link {}", i + 1), tube));
+            for solid in parts.links[i]
+                .solids
+                .iter()
+                .filter(|s| s.part == "counterweight")
+            {
+                if let Shape::Rod { radius_m, length_m } = solid.shape {
+                    let c = b.world.insert_collider(
+                        ColliderBuilder::cylinder(f32_of(0.5 * length_m), f32_of(radius_m))
+                            .translation(to_rapier(solid.center_m))
+                            // Rapier's cylinder is along its y; the counterweight's axis is n̂.
+                            .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0))
+                            .density(0.0)
+                            .collision_groups(arm_structure_groups()),
+                        Some(h),
+                    );
+                    b.structure
+                        .push((format!("link {} counterweight", i + 1), c));
+                }
+            }
             let (parent, anchor1) = if i == 0 {
                 (placement.base, placement.base_from_k0.translation.vector)
             } else {
@@ -364,7 +370,9 @@ impl Arm {
                     UnitQuaternion::rotation_between(&Vector3::x(), &nz)
                         .unwrap_or_else(UnitQuaternion::identity),
                 )))
-                .contacts_enabled(false);
+                // Link 1 may hit the chassis it is mounted on; consecutive links meet only at
+                // their joint, where their capsules' ends overlap by design.
+                .contacts_enabled(i == 0);
             if i == 0 {
                 joint = joint
                     .motor_model(JointAxis::AngX, MotorModel::ForceBased)
@@ -379,7 +387,7 @@ impl Arm {
         let mut first_input: Option<(RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle)> = None;
         let mut upstream_input: Option<ColliderHandle> = None; // IW_{i} collider on the previous cos shaft
         let fg = spec.gear_preload_n;
-        for (g, gl) in layout.gears.iter().enumerate() {
+        for (g, (gl, gp)) in layout.gears.iter().zip(&parts.gears).enumerate() {
             let gear = g + 1; // gear at joint `gear`, between link g (0 = base) and link g+1
             let r_iw = gl.input_radius_m;
             let ball_local = gl.ball_in_joint_m;
@@ -396,19 +404,13 @@ impl Arm {
             let ball_in_prev = prev_from_joint * Point3::from(ball_local);
             let world_from_joint = world_from_prev * prev_from_joint;
             let ball_pose = world_from_joint * Translation3::from(ball_local);
-            let ball = b.body(
-                format!("gear {gear} ball"),
-                &ball_pose,
-                sphere_mass(spec.part_mass_kg * 4.0, rb),
-            );
+            let ball = b.body(&gp.ball, &ball_pose);
             // Gear 1's ball is held by the base; later balls ride a carrier that a spring
             // pushes along the joint axis into the input wheel above them (the cosine shaft
             // has only one spring, towards its own ball).
-            let (holder, anchor) = if g == 0 {
-                (prev_body, ball_in_prev.coords)
-            } else {
+            let (holder, anchor) = if let Some(carrier_part) = &gp.carrier {
                 let carrier = b.spring_mount(
-                    &format!("gear {gear} ball"),
+                    carrier_part,
                     prev_body,
                     &world_from_prev,
                     ball_in_prev.coords,
@@ -416,6 +418,8 @@ impl Arm {
                     fg,
                 );
                 (carrier, Vector3::zeros())
+            } else {
+                (prev_body, ball_in_prev.coords)
             };
             b.joint(
                 holder,
@@ -435,15 +439,14 @@ impl Arm {
             let ball_groups = group_in | group_s | if last { Group::NONE } else { group_c };
             let ball_collider = b.sphere(ball, Vector3::zeros(), rb, ball_groups);
             // Input wheel: on the base for gear 1 (the u2 actuator), else the previous cos shaft's far wheel.
-            let input_collider = if g == 0 {
+            let input_collider = if let Some(input_part) = &gp.input_wheel {
                 let (mount, wheel, joint) = b.mounted_wheel(
-                    "gear 1 input wheel",
+                    input_part,
                     placement.base,
                     &world_from_base,
                     (placement.base_from_k0 * Point3::from(gl.input_in_joint_m)).coords,
                     placement.base_from_k0.rotation * es,
                     (placement.base_from_k0.rotation * nz, -fg),
-                    sphere_mass(spec.part_mass_kg, r_iw),
                 );
                 let c = b.sphere(wheel, Vector3::zeros(), r_iw, group_in);
                 if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
@@ -477,15 +480,14 @@ impl Arm {
             let out_link = links[g];
             let world_from_out = k_frames[g];
             let r_os = gl.sine_radius_m;
-            // Sine wheel: pushed into the ball along −e_s.
+            // Sine wheel: pushed into the ball along −e_s (W1 pushes it there too).
             let (_, ow_s, _) = b.mounted_wheel(
-                &format!("gear {gear} sine wheel"),
+                &gp.sine_wheel,
                 out_link,
                 &world_from_out,
                 gl.sine_in_link_m,
                 gl.sine_axis,
-                (es, -fg),
-                sphere_mass(spec.part_mass_kg, r_os),
+                (es, -gl.sine_push_n),
             );
             let ow_s_collider = b.sphere(ow_s, Vector3::zeros(), r_os, group_s | group_w1);
             b.contacts.push(MechanismContact {
@@ -496,18 +498,12 @@ impl Arm {
             // contact normal has an axial part, a bevel pair); D's own spring presses it into W2.
             let (w1, w2, shaft_center) = (gl.w1_in_link_m, gl.w2_in_link_m, gl.shaft_in_link_m);
             let shaft = b.axial_shaft(
-                &format!("gear {gear} sine shaft"),
+                &gp.sine_shaft,
                 out_link,
                 &world_from_out,
                 shaft_center,
                 gl.shaft_axis,
                 gl.shaft_push_n,
-                shaft_mass(
-                    spec.part_mass_kg * 3.0,
-                    (w2 - w1).norm(),
-                    0.005,
-                    gl.shaft_axis,
-                ),
             );
             let w1_collider = b.sphere(shaft, w1 - shaft_center, gl.w1_radius_m, group_w1);
             let w2_collider = b.sphere(shaft, w2 - shaft_center, gl.w2_radius_m, group_d);
@@ -518,7 +514,7 @@ impl Arm {
             let next_link = links[g + 1];
             // D slides along joint gear+1's axis (so it stays on it), pushed into W2.
             let d_mount = b.spring_mount(
-                &format!("joint {} sphere", gear + 1),
+                &gp.joint_sphere,
                 next_link,
                 &k_frames[g + 1],
                 gl.sphere_in_next_m,
@@ -531,21 +527,15 @@ impl Arm {
                 colliders: [w2_collider, d_collider],
             });
 
-            if let Some(cs) = &gl.cosine {
+            if let (Some(cs), Some(cs_part)) = (&gl.cosine, &gp.cosine_shaft) {
                 let shaft_mid = cs.center_in_link_m;
                 let (_, cos_shaft, _) = b.mounted_wheel(
-                    &format!("gear {gear} cosine shaft"),
+                    cs_part,
                     out_link,
                     &world_from_out,
                     shaft_mid,
                     cs.axis,
                     (ec, -fg),
-                    shaft_mass(
-                        spec.part_mass_kg * 3.0,
-                        (cs.far_in_link_m - cs.wheel_in_link_m).norm(),
-                        0.005,
-                        es,
-                    ),
                 );
                 let oc_collider = b.sphere(
                     cos_shaft,
@@ -573,6 +563,7 @@ impl Arm {
             bodies,
             contacts,
             springs,
+            structure,
             ..
         } = b;
         let servo = |joint, axis| {
@@ -605,6 +596,7 @@ impl Arm {
             base_from_k0: placement.base_from_k0,
             last_angles: placement.joints_rad.clone(),
             springs,
+            structure,
             servos,
         }
     }

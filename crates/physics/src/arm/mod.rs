@@ -58,6 +58,8 @@ pub struct NamedBody {
     pub name: String,
     /// Handle.
     pub handle: RigidBodyHandle,
+    /// What it is made of.
+    pub part: dnmm_mechanism::mass::PartBody,
 }
 
 /// The arm, built.
@@ -93,6 +95,8 @@ pub struct Arm {
     last_angles: Vec<f64>,
     /// Spring preload targets per mount (for inventories): (name, force in N).
     pub springs: Vec<(String, f64)>,
+    /// The structure's colliders (link tubes, counterweights), named.
+    pub structure: Vec<(String, ColliderHandle)>,
     /// The two arm servos: joint 1 (u1) and the first input wheel (u2).
     pub servos: [Servo; 2],
 }
@@ -135,6 +139,12 @@ impl Arm {
         }
         self.last_angles.clone_from(&out);
         out
+    }
+
+    /// The arm base frame K_0 in the base body's frame.
+    #[must_use]
+    pub fn base_from_k0(&self) -> Isometry3<f64> {
+        self.base_from_k0
     }
 
     /// Gap between the two spheres of each mechanism contact (m): negative is overlap.

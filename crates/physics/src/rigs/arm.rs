@@ -9,7 +9,7 @@ use crate::engine::ASSEMBLY_STEPS;
 use crate::world::new_world;
 use dnmm_control::{ArmGeometry, ArmInput};
 use dnmm_ideal::Workspace;
-use dnmm_mechanism::{ArmSpec, Mount, PhysicalSpec, Robot, SolverSettings};
+use dnmm_mechanism::{ArmLayout, ArmSpec, Mount, PhysicalSpec, Robot, SolverSettings};
 use rapier3d::prelude::*;
 
 /// The physical arm and its ideal twin, stepping together.
@@ -25,6 +25,26 @@ pub struct ArmRig {
     physical_rad: Vec<f64>,
     dt_s: f64,
     rk4: Workspace,
+    layout: ArmLayout,
+}
+
+/// One rolling stage of the arm, measured against its geometry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageRatio {
+    /// Which stage ("gear 1: input wheel → sine wheel").
+    pub name: String,
+    /// Output over input rate, from the bodies' spins (magnitude).
+    pub measured: f64,
+    /// What the layout gives (magnitude).
+    pub design: f64,
+}
+
+impl StageRatio {
+    /// measured / design − 1.
+    #[must_use]
+    pub fn error(&self) -> f64 {
+        self.measured / self.design - 1.0
+    }
 }
 
 impl ArmRig {
@@ -80,6 +100,7 @@ impl ArmRig {
         arm.assemble(&mut world, ASSEMBLY_STEPS);
         let geometry = ArmGeometry::new(robot.link_lengths_m().to_vec(), robot.gear_ratios())?;
         let physical_rad = arm.joint_angles(&world, base);
+        let layout = robot.layout().clone();
         Ok(Self {
             world,
             base,
@@ -89,7 +110,129 @@ impl ArmRig {
             physical_rad,
             dt_s: settings.dt_s,
             rk4: Workspace::new(q0_rad.len()),
+            layout,
         })
+    }
+
+    /// Every rolling stage's ratio, measured in the arm itself: joint 1 held (u1 = 0), gear 1's
+    /// input at `u2_rad_s` for `duration_s`, after `settle_s` of the same drive. Each body's
+    /// spin is taken relative to the link that carries it, about its own axis, and summed with
+    /// its sign over the window (so chatter cancels instead of adding); the design ratio of a gear's input stage carries the sine or cosine of the
+    /// joint angle at each step.
+    pub fn stage_ratios(
+        &mut self,
+        settle_s: f64,
+        duration_s: f64,
+        u2_rad_s: f64,
+    ) -> Vec<StageRatio> {
+        let input = ArmInput {
+            u1_rad_s: 0.0,
+            u2_rad_s,
+        };
+        let settle = (settle_s / self.dt_s).round() as usize;
+        for _ in 0..settle {
+            self.step(input);
+        }
+        let named: Vec<(String, RigidBodyHandle)> = self
+            .arm
+            .bodies
+            .iter()
+            .map(|b| (b.name.clone(), b.handle))
+            .collect();
+        let handle = |name: &str| named.iter().find(|(n, _)| n == name).map(|(_, h)| *h);
+        let gears = self.layout.gears.clone();
+        let es = self.layout.e_s;
+        let k0 = self.arm.base_from_k0().rotation;
+        // Per gear: (input body, its carrier, its axis in the carrier's frame), then the sine
+        // wheel, sine shaft, cosine shaft on link g.
+        let mut sums = vec![[0.0_f64; 2]; 4 * gears.len()];
+        let steps = (duration_s / self.dt_s).round() as usize;
+        for _ in 0..steps {
+            let before = self.physical_rad.clone();
+            self.step(input);
+            let rate: Vec<f64> = self
+                .physical_rad
+                .iter()
+                .zip(&before)
+                .map(|(a, b)| (a - b) / self.dt_s)
+                .collect();
+            for (g, gl) in gears.iter().enumerate() {
+                let link = self.arm.links[g];
+                let spin = |body: Option<RigidBodyHandle>,
+                            carrier: RigidBodyHandle,
+                            axis_local: nalgebra::Vector3<f64>| {
+                    let Some(b) = body else { return 0.0 };
+                    let rot = self.world.bodies[carrier].rotation();
+                    let axis = *rot * crate::convert::to_rapier(axis_local).normalize();
+                    crate::contact::relative_spin(&self.world, b, carrier, axis)
+                };
+                let w_in = if g == 0 {
+                    spin(handle("gear 1 input wheel"), self.base, k0 * es)
+                } else {
+                    spin(
+                        handle(&format!("gear {g} cosine shaft")),
+                        self.arm.links[g - 1],
+                        -es,
+                    )
+                };
+                let w_sine = spin(
+                    handle(&format!("gear {} sine wheel", g + 1)),
+                    link,
+                    gl.sine_axis,
+                );
+                let w_shaft = spin(
+                    handle(&format!("gear {} sine shaft", g + 1)),
+                    link,
+                    gl.shaft_axis,
+                );
+                let w_cos = spin(handle(&format!("gear {} cosine shaft", g + 1)), link, -es);
+                let th = self.physical_rad[g];
+                let pairs = [
+                    (w_sine, w_in * th.sin()),
+                    (w_shaft, w_sine),
+                    (rate[g + 1], w_shaft),
+                    (w_cos, w_in * th.cos()),
+                ];
+                for (s, (o, i)) in sums[4 * g..].iter_mut().zip(pairs) {
+                    s[0] += o;
+                    s[1] += i;
+                }
+            }
+        }
+        let mut out = Vec::new();
+        for (g, gl) in gears.iter().enumerate() {
+            let gear = g + 1;
+            let r_iw = gl.input_radius_m;
+            let mut stages = vec![
+                (
+                    format!("gear {gear}: input wheel → sine wheel"),
+                    r_iw / gl.sine_radius_m,
+                ),
+                (
+                    format!("gear {gear}: sine wheel → sine shaft"),
+                    gl.stage_ratios[0].abs(),
+                ),
+                (
+                    format!("gear {gear}: sine shaft → joint {}", gear + 1),
+                    gl.stage_ratios[1].abs(),
+                ),
+            ];
+            if let Some(cs) = &gl.cosine {
+                stages.push((
+                    format!("gear {gear}: input wheel → cosine wheel"),
+                    r_iw / cs.wheel_radius_m,
+                ));
+            }
+            for (i, (name, design)) in stages.into_iter().enumerate() {
+                let [o, inp] = sums[4 * g + i];
+                out.push(StageRatio {
+                    name,
+                    measured: (o / inp).abs(),
+                    design,
+                });
+            }
+        }
+        out
     }
 
     /// One physics step of both arms under `input`.
