@@ -194,6 +194,28 @@ fn a_weightless_physical_run_warns_that_the_wheels_cannot_grip() {
     assert!(!run("9.81").contains("gravity_m_s2"));
 }
 
+/// A physical run with `sets` that must stop with exit code 1: its message and the number of
+/// CSV rows it kept.
+fn stopped_physical_run(sets: &[&str]) -> (String, usize) {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let mut args = vec![
+        "run",
+        "--engine",
+        "physical",
+        "--csv",
+        csv.to_str().unwrap(),
+    ];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
+    let out = dnmm(&args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{sets:?}: {err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    (err, text.lines().count() - 1)
+}
+
 #[test]
 fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
     // Parts of the arm swing faster than 2 m/s and the gear balls spin at up to 27 rad/s while
@@ -203,25 +225,11 @@ fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
         ("physical.guard.max_speed_m_s=2", "moves at"),
         ("physical.guard.max_spin_rad_s=10", "spins at"),
     ] {
-        let dir = tempfile::tempdir().unwrap();
-        let csv = dir.path().join("guard.csv");
-        let out = dnmm(&[
-            "run",
-            "--engine",
-            "physical",
-            "--csv",
-            csv.to_str().unwrap(),
-            "--set",
-            bound,
-        ]);
-        assert_eq!(out.status.code(), Some(1), "{bound}: {}", stderr(&out));
-        let err = stderr(&out);
+        let (err, rows) = stopped_physical_run(&[bound]);
         assert!(
             err.contains("diverged") && err.contains(report),
             "{bound}: {err}"
         );
-        let text = std::fs::read_to_string(&csv).unwrap();
-        let rows = text.lines().count() - 1;
         assert!((2..60_001).contains(&rows), "{bound}: {rows} rows kept");
     }
 }
@@ -230,31 +238,16 @@ fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
 fn an_arm_driven_into_the_chassis_or_the_ground_stops_with_the_parts_named() {
     // The arm's base on the chassis (no mast), link 1 starting 1.2 rad below the horizontal:
     // its tube reaches through the chassis top to the floor.
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("collision.csv");
-    let out = dnmm(&[
-        "run",
-        "--engine",
-        "physical",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--set",
+    let (err, rows) = stopped_physical_run(&[
         "arm.mount_m=[0.0, 0.3]",
-        "--set",
         "arm.initial_joints_rad=[-1.2, 0.6732, -1.0471975511965976]",
     ]);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("collision at t ="), "{err}");
     assert!(
         err.contains("link") && (err.contains("the chassis") || err.contains("the ground")),
         "{err}"
     );
-    let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(
-        text.lines().count() >= 2,
-        "the CSV keeps the rows up to the collision"
-    );
+    assert!(rows >= 1, "the CSV keeps the rows up to the collision");
 }
 
 #[test]
