@@ -192,6 +192,24 @@ impl PhysicalEngine {
                 },
             },
         ));
+        if let Some([bottom, top]) = self.platform.parts.mast_m {
+            let center = crate::convert::to_rapier(0.5 * (bottom + top));
+            out.push((
+                self.platform.chassis,
+                // The capsule is along its frame's x: turned onto the chassis' z.
+                Pose::from_parts(
+                    center,
+                    Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2),
+                ),
+                VisualBody {
+                    path: "platform/mast".into(),
+                    shape: Shape::Capsule {
+                        radius_m: dnmm_mechanism::MAST_RADIUS_M,
+                        half_length_m: 0.5 * (top.z - bottom.z),
+                    },
+                },
+            ));
+        }
         for (i, (link, l)) in self
             .arm
             .links
@@ -205,7 +223,7 @@ impl PhysicalEngine {
                 VisualBody {
                     path: format!("arm/link_{}", i + 1),
                     shape: Shape::Capsule {
-                        radius_m: 0.012,
+                        radius_m: self.robot.spec().arm.link_radius_m,
                         half_length_m: 0.5 * l,
                     },
                 },
