@@ -10,10 +10,12 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+mod common;
+
+use common::strategy::{judge as judge_on, starts};
 use dnmm_control::EntryTable;
-use dnmm_engine::{Criteria, Summary, SummarySink, TickSink};
+use dnmm_engine::Summary;
 use dnmm_scenario::Engines;
-use dnmm_sim::Session;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -23,15 +25,8 @@ const PHYSICAL_RATIOS: &str = "arm.gear_ratios=\"geometry\"";
 /// The paper scenario's ratios, a case the strategy must handle as well.
 const PAPER_RATIOS: &str = "arm.gear_ratios=[1.0, 2.0]";
 
-/// Seeded uniform draws in [−π, π).
-fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut rng = dnmm_sim::SplitMix64::new(seed);
-    let mut next = || -PI + 2.0 * PI * rng.unit();
-    (0..count).map(|_| [next(), next(), next()]).collect()
-}
-
-/// Runs one start on the ideal engine and says whether it meets the acceptance bounds;
-/// `tables` carries the strategy's entry tables from one start to the next.
+/// Runs one start on the ideal engine (sampled, or `continuous`) and says whether it meets the
+/// acceptance bounds; `tables` carries the strategy's entry tables from one start to the next.
 fn judge(
     scenario: &str,
     overrides: &[String],
@@ -40,38 +35,13 @@ fn judge(
     tables: &mut Vec<Arc<EntryTable>>,
 ) -> (bool, Summary) {
     let mut all = overrides.to_vec();
-    all.push(format!(
-        "arm.initial_joints_rad=[{:?}, {:?}, {:?}]",
-        q0[0], q0[1], q0[2]
-    ));
     if continuous {
         all.push("ideal.mode=\"continuous\"".into());
         all.push("ideal.rtol=1e-8".into());
         all.push("ideal.atol=1e-10".into());
     }
-    let (name, s) = dnmm_sim::load_scenario(Some(scenario), &all).unwrap();
-    let v2_m_s = s.arm.controller.v2_m_s;
-    let mut session = Session::new_sharing(&name, s, Engines::Ideal, tables).unwrap();
-    if let Some(t) = session.entry_table()
-        && !tables.iter().any(|k| Arc::ptr_eq(k, &t))
-    {
-        tables.push(t);
-    }
-    let with_orientation = matches!(
-        session.built().controller.arm_law(),
-        dnmm_control::ArmLaw::Orientation { .. }
-    );
-    let mut sink = SummarySink::new(vec![Criteria::ideal(with_orientation)]);
-    let report = session.run(&mut sink as &mut dyn TickSink).unwrap();
-    let summary = sink.summaries().remove(0);
-    let r = &report.engines[0];
-    let bounded = r.peak_u_rad_s.iter().all(|u| *u <= 3.0 + 1e-9);
-    let on_time = summary.arm_converged_s.is_some_and(|t| t <= 30.0);
-    let moving = with_orientation
-        || summary
-            .arm_mean_s_rate_m_s
-            .is_some_and(|v| v >= 0.8 * v2_m_s);
-    (r.stop.is_none() && bounded && on_time && moving, summary)
+    let v = judge_on(scenario, &all, q0, Engines::Ideal, tables);
+    (v.ok, v.summary)
 }
 
 /// Share of the starts that pass, and the failures.

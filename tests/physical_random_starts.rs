@@ -8,51 +8,23 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use dnmm_engine::{Criteria, SummarySink, TickSink};
-use dnmm_scenario::Engines;
-use dnmm_sim::Session;
-use std::f64::consts::PI;
+mod common;
 
-/// Seeded uniform draws in [−π, π).
-fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut rng = dnmm_sim::SplitMix64::new(seed);
-    let mut next = || -PI + 2.0 * PI * rng.unit();
-    (0..count).map(|_| [next(), next(), next()]).collect()
-}
+use common::strategy::{judge, starts};
+use dnmm_scenario::Engines;
 
 /// The share of `count` random starts of `scenario` that pass on the physical engine.
 fn share(scenario: &str, duration_s: f64, count: usize) -> f64 {
+    let sets = vec![format!("simulation.duration_s={duration_s:?}")];
     let mut failures = Vec::new();
+    let mut tables = Vec::new();
     for (k, q0) in starts(count, 20_261_218).iter().enumerate() {
-        let sets = vec![
-            format!("simulation.duration_s={duration_s:?}"),
-            format!(
-                "arm.initial_joints_rad=[{:?}, {:?}, {:?}]",
-                q0[0], q0[1], q0[2]
-            ),
-        ];
-        let (name, s) = dnmm_sim::load_scenario(Some(scenario), &sets).unwrap();
-        let v2_m_s = s.arm.controller.v2_m_s;
-        let mut session = Session::new(&name, s, Engines::Physical).unwrap();
-        let with_orientation = matches!(
-            session.built().controller.arm_law(),
-            dnmm_control::ArmLaw::Orientation { .. }
-        );
-        let mut sink = SummarySink::new(vec![Criteria::physical(with_orientation)]);
-        let report = session.run(&mut sink as &mut dyn TickSink).unwrap();
-        let summary = sink.summaries().remove(0);
-        let r = &report.engines[0];
-        let bounded = r.peak_u_rad_s.iter().all(|u| *u <= 3.0 + 1e-9);
-        let on_time = summary.arm_converged_s.is_some_and(|t| t <= 30.0);
-        let moving = with_orientation
-            || summary
-                .arm_mean_s_rate_m_s
-                .is_some_and(|v| v >= 0.8 * v2_m_s);
-        if !(r.stop.is_none() && bounded && on_time && moving) {
+        let v = judge(scenario, &sets, *q0, Engines::Physical, &mut tables);
+        if !v.ok {
+            let s = &v.summary;
             failures.push(format!(
                 "start {k} {q0:?}: stop {:?}, converged since {:?} s, final l_m {:.2e} m, θ̃_m {:.2e} rad, mean ṡ {:?} m/s",
-                r.stop, summary.arm_converged_s, summary.arm_final[0], summary.arm_final[1],
-                summary.arm_mean_s_rate_m_s
+                v.stop, s.arm_converged_s, s.arm_final[0], s.arm_final[1], s.arm_mean_s_rate_m_s
             ));
         }
     }

@@ -1,6 +1,9 @@
-//! Helpers shared by the tests that drive the `dnmm` binary.
+//! Helpers shared by the tests that drive the `dnmm` binary, and the bounded strategy's
+//! acceptance judge (`strategy`).
 
 #![allow(dead_code, clippy::expect_used)]
+
+pub mod strategy;
 
 use std::net::TcpListener;
 use std::process::{Child, Command, Output, Stdio};

@@ -27,6 +27,14 @@ pub struct ContactReading {
     pub touching: bool,
 }
 
+/// Whether two colliders touch (a contact pair with an active contact).
+#[must_use]
+pub fn touching(world: &PhysicsWorld, c1: ColliderHandle, c2: ColliderHandle) -> bool {
+    world
+        .contact_pair(c1, c2)
+        .is_some_and(|pair| pair.has_any_active_contact())
+}
+
 /// Normal force and slip of the contact between two colliders.
 #[must_use]
 pub fn contact_reading(
@@ -34,12 +42,12 @@ pub fn contact_reading(
     c1: ColliderHandle,
     c2: ColliderHandle,
 ) -> ContactReading {
-    let Some(pair) = world.contact_pair(c1, c2) else {
+    let Some(pair) = world
+        .contact_pair(c1, c2)
+        .filter(|pair| pair.has_any_active_contact())
+    else {
         return ContactReading::default();
     };
-    if !pair.has_any_active_contact() {
-        return ContactReading::default();
-    }
     let dt = world.integration_parameters.dt;
     let normal_force_n = f64_of(pair.total_impulse_magnitude() / dt);
     let mut slip_m_s = 0.0_f64;

@@ -7,7 +7,7 @@
 
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
-use crate::contact::contact_reading;
+use crate::contact::touching;
 use crate::convert::{f32_of, f64_of};
 use crate::platform::Platform;
 use crate::world::new_world;
@@ -436,14 +436,14 @@ impl PhysicalEngine {
             .arm
             .structure
             .iter()
-            .find(|(_, c)| contact_reading(&self.world, p.ground_collider, *c).touching)
+            .find(|(_, c)| touching(&self.world, p.ground_collider, *c))
         {
             return Some(format!("{name} touches the ground"));
         }
         self.arm.structure.iter().find_map(|(a, ca)| {
             p.structure_colliders
                 .iter()
-                .any(|c| contact_reading(&self.world, *c, *ca).touching)
+                .any(|c| touching(&self.world, *c, *ca))
                 .then(|| format!("{a} touches the chassis or its mast"))
         })
     }

@@ -27,9 +27,7 @@ pub struct Platform {
     pub ground_collider: ColliderHandle,
     /// The chassis (origin at the axle midpoint M).
     pub chassis: RigidBodyHandle,
-    /// Its box collider (it touches nothing but a stray arm).
-    pub chassis_collider: ColliderHandle,
-    /// The chassis box's and the mast's colliders.
+    /// The chassis box's and the mast's colliders (they touch nothing but a stray arm).
     pub structure_colliders: Vec<ColliderHandle>,
     /// Left and right drive wheels.
     pub wheels: [RigidBodyHandle; 2],
@@ -202,7 +200,6 @@ impl Platform {
             ground,
             ground_collider,
             chassis,
-            chassis_collider,
             structure_colliders,
             wheels: [wheels[0].0, wheels[1].0],
             wheel_colliders: [wheels[0].1, wheels[1].1],

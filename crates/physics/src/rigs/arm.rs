@@ -117,8 +117,8 @@ impl ArmRig {
     /// Every rolling stage's ratio, measured in the arm itself: joint 1 held (u1 = 0), gear 1's
     /// input at `u2_rad_s` for `duration_s`, after `settle_s` of the same drive. Each body's
     /// spin is taken relative to the link that carries it, about its own axis, and summed with
-    /// its sign over the window (so chatter cancels instead of adding); the design ratio of a gear's input stage carries the sine or cosine of the
-    /// joint angle at each step.
+    /// its sign over the window (so chatter cancels instead of adding); the design ratio of a
+    /// gear's input stage carries the sine or cosine of the joint angle at each step.
     pub fn stage_ratios(
         &mut self,
         settle_s: f64,
@@ -133,64 +133,59 @@ impl ArmRig {
         for _ in 0..settle {
             self.step(input);
         }
-        let named: Vec<(String, RigidBodyHandle)> = self
-            .arm
-            .bodies
-            .iter()
-            .map(|b| (b.name.clone(), b.handle))
-            .collect();
-        let handle = |name: &str| named.iter().find(|(n, _)| n == name).map(|(_, h)| *h);
-        let gears = self.layout.gears.clone();
+        let handle = |name: String| {
+            self.arm
+                .bodies
+                .iter()
+                .find(|b| b.name == name)
+                .map(|b| b.handle)
+        };
         let es = self.layout.e_s;
-        let k0 = self.arm.base_from_k0().rotation;
-        // Per gear: (input body, its carrier, its axis in the carrier's frame), then the sine
-        // wheel, sine shaft, cosine shaft on link g.
-        let mut sums = vec![[0.0_f64; 2]; 4 * gears.len()];
+        // Per gear, each spinning body with the body that carries it and its spin axis in the
+        // carrier's frame: the input (gear 1's wheel on the base, else the previous gear's
+        // cosine shaft), the sine wheel, the sine shaft and the cosine shaft.
+        type Spinner = Option<(RigidBodyHandle, RigidBodyHandle, nalgebra::Vector3<f64>)>;
+        let spinners: Vec<[Spinner; 4]> = self
+            .layout
+            .gears
+            .iter()
+            .enumerate()
+            .map(|(g, gl)| {
+                let link = self.arm.links[g];
+                let input = if g == 0 {
+                    handle("gear 1 input wheel".into())
+                        .map(|h| (h, self.base, self.arm.base_from_k0().rotation * es))
+                } else {
+                    handle(format!("gear {g} cosine shaft"))
+                        .map(|h| (h, self.arm.links[g - 1], -es))
+                };
+                [
+                    input,
+                    handle(format!("gear {} sine wheel", g + 1)).map(|h| (h, link, gl.sine_axis)),
+                    handle(format!("gear {} sine shaft", g + 1)).map(|h| (h, link, gl.shaft_axis)),
+                    handle(format!("gear {} cosine shaft", g + 1)).map(|h| (h, link, -es)),
+                ]
+            })
+            .collect();
+        let mut sums = vec![[0.0_f64; 2]; 4 * spinners.len()];
         let steps = (duration_s / self.dt_s).round() as usize;
         for _ in 0..steps {
             let before = self.physical_rad.clone();
             self.step(input);
-            let rate: Vec<f64> = self
-                .physical_rad
-                .iter()
-                .zip(&before)
-                .map(|(a, b)| (a - b) / self.dt_s)
-                .collect();
-            for (g, gl) in gears.iter().enumerate() {
-                let link = self.arm.links[g];
-                let spin = |body: Option<RigidBodyHandle>,
-                            carrier: RigidBodyHandle,
-                            axis_local: nalgebra::Vector3<f64>| {
-                    let Some(b) = body else { return 0.0 };
-                    let rot = self.world.bodies[carrier].rotation();
-                    let axis = *rot * crate::convert::to_rapier(axis_local).normalize();
-                    crate::contact::relative_spin(&self.world, b, carrier, axis)
-                };
-                let w_in = if g == 0 {
-                    spin(handle("gear 1 input wheel"), self.base, k0 * es)
-                } else {
-                    spin(
-                        handle(&format!("gear {g} cosine shaft")),
-                        self.arm.links[g - 1],
-                        -es,
-                    )
-                };
-                let w_sine = spin(
-                    handle(&format!("gear {} sine wheel", g + 1)),
-                    link,
-                    gl.sine_axis,
-                );
-                let w_shaft = spin(
-                    handle(&format!("gear {} sine shaft", g + 1)),
-                    link,
-                    gl.shaft_axis,
-                );
-                let w_cos = spin(handle(&format!("gear {} cosine shaft", g + 1)), link, -es);
+            for (g, spinning) in spinners.iter().enumerate() {
+                let [w_in, w_sine, w_shaft, w_cos] = spinning.map(|body| {
+                    body.map_or(0.0, |(b, carrier, axis_local)| {
+                        let rot = self.world.bodies[carrier].rotation();
+                        let axis = *rot * crate::convert::to_rapier(axis_local).normalize();
+                        crate::contact::relative_spin(&self.world, b, carrier, axis)
+                    })
+                });
+                let joint_rate = (self.physical_rad[g + 1] - before[g + 1]) / self.dt_s;
                 let th = self.physical_rad[g];
                 let pairs = [
                     (w_sine, w_in * th.sin()),
                     (w_shaft, w_sine),
-                    (rate[g + 1], w_shaft),
+                    (joint_rate, w_shaft),
                     (w_cos, w_in * th.cos()),
                 ];
                 for (s, (o, i)) in sums[4 * g..].iter_mut().zip(pairs) {
@@ -200,7 +195,7 @@ impl ArmRig {
             }
         }
         let mut out = Vec::new();
-        for (g, gl) in gears.iter().enumerate() {
+        for (g, gl) in self.layout.gears.iter().enumerate() {
             let gear = g + 1;
             let r_iw = gl.input_radius_m;
             let mut stages = vec![
