@@ -143,6 +143,8 @@ pub enum DiagnosticKind {
     Speed,
     /// A body's spin (rad/s).
     Spin,
+    /// Where a preload spring's part sits in its travel (−1 and 1 at the stops).
+    Stroke,
 }
 
 /// One diagnostic column of an engine.

@@ -21,7 +21,7 @@ pub fn relative_spin(
 pub struct ContactReading {
     /// Normal force over the last step (N); 0 when not touching.
     pub normal_force_n: f64,
-    /// Speed of the relative tangential motion at the contact point (m/s).
+    /// Speed of the relative tangential motion at the centre of the contact patch (m/s).
     pub slip_m_s: f64,
     /// Whether the pair touched during the last step.
     pub touching: bool,
@@ -50,20 +50,29 @@ pub fn contact_reading(
     };
     let dt = world.integration_parameters.dt;
     let normal_force_n = f64_of(pair.total_impulse_magnitude() / dt);
+    // The slip of the contact is the relative motion at the centre of its patch: a wide tyre
+    // turning on the spot also scrubs at the patch's edges, a spin about the normal that is
+    // not slip of the wheel.
     let mut slip_m_s = 0.0_f64;
     for m in pair.solver_manifolds() {
         let n = m.data.normal;
+        let (mut sum, mut count) = (Vector::ZERO, 0.0);
         for sc in &m.data.solver_contacts {
             let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
-            let p = (p1 + p2) * 0.5;
-            let v = |h: Option<RigidBodyHandle>| {
-                h.and_then(|h| world.bodies.get(h))
-                    .map_or(Vector::ZERO, |b| b.velocity_at_point(p))
-            };
-            let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
-            let tangential = rel - n * rel.dot(n);
-            slip_m_s = slip_m_s.max(f64_of(tangential.length()));
+            sum += (p1 + p2) * 0.5;
+            count += 1.0;
         }
+        if count == 0.0 {
+            continue;
+        }
+        let p = sum / count;
+        let v = |h: Option<RigidBodyHandle>| {
+            h.and_then(|h| world.bodies.get(h))
+                .map_or(Vector::ZERO, |b| b.velocity_at_point(p))
+        };
+        let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
+        let tangential = rel - n * rel.dot(n);
+        slip_m_s = slip_m_s.max(f64_of(tangential.length()));
     }
     ContactReading {
         normal_force_n,

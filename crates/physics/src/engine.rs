@@ -141,6 +141,12 @@ impl PhysicalEngine {
                 DiagnosticKind::Slip,
             ));
         }
+        for (name, _) in &arm.springs {
+            diagnostic_columns.push(Diagnostic::new(
+                format!("{}_stroke", snake(name.trim_end_matches(" spring"))),
+                DiagnosticKind::Stroke,
+            ));
+        }
         for g in 0..arm.gear_ratios.len() {
             diagnostic_columns.push(Diagnostic::new(
                 format!("gear{}_ratio_error", g + 1),
@@ -575,6 +581,7 @@ impl Engine for PhysicalEngine {
         for c in self.arm.contact_readings(&self.world) {
             out.extend([c.normal_force_n, c.slip_m_s]);
         }
+        out.extend(self.arm.spring_strokes(&self.world));
         // Ratio error of gear i: measured θ̇_{i+1} minus a_{i+1} sin θ_i Π cos θ_j · u2 (rad/s).
         let q = &self.sensors.joints_rad;
         let mut cos_prod = 1.0;

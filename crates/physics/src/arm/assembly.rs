@@ -45,6 +45,7 @@ struct Builder<'w> {
     bodies: Vec<NamedBody>,
     contacts: Vec<MechanismContact>,
     springs: Vec<(String, f64)>,
+    spring_joints: Vec<(ImpulseJointHandle, f32)>,
     structure: Vec<(String, ColliderHandle)>,
     next_group: u32,
 }
@@ -136,7 +137,9 @@ impl Builder<'_> {
             .motor_position(JointAxis::LinX, f32_of(force_n) / k, k, damping)
             .limits(JointAxis::LinX, [-travel_m, travel_m])
             .contacts_enabled(false);
-        self.joint(link, child, joint)
+        let handle = self.joint(link, child, joint);
+        self.spring_joints.push((handle, travel_m));
+        handle
     }
 
     /// A mount at `center_link` (link frame) that slides only along `dir_link`, where a
@@ -311,6 +314,7 @@ impl Arm {
             bodies: Vec::new(),
             contacts: Vec::new(),
             springs: Vec::new(),
+            spring_joints: Vec::new(),
             structure: Vec::new(),
             next_group: 0,
         };
@@ -563,6 +567,7 @@ impl Arm {
             bodies,
             contacts,
             springs,
+            spring_joints,
             structure,
             ..
         } = b;
@@ -596,6 +601,7 @@ impl Arm {
             base_from_k0: placement.base_from_k0,
             last_angles: placement.joints_rad.clone(),
             springs,
+            spring_joints,
             structure,
             servos,
         }

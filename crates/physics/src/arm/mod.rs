@@ -95,6 +95,8 @@ pub struct Arm {
     last_angles: Vec<f64>,
     /// Spring preload targets per mount (for inventories): (name, force in N).
     pub springs: Vec<(String, f64)>,
+    /// The joint of each spring in [`Arm::springs`] and its travel each way (m).
+    spring_joints: Vec<(ImpulseJointHandle, f32)>,
     /// The structure's colliders (link tubes, counterweights), named.
     pub structure: Vec<(String, ColliderHandle)>,
     /// The two arm servos: joint 1 (u1) and the first input wheel (u2).
@@ -157,6 +159,24 @@ impl Arm {
                 let ra = a.shape().as_ball().map_or(0.0, |s| s.radius);
                 let rb = b.shape().as_ball().map_or(0.0, |s| s.radius);
                 f64_of((a.position().translation - b.position().translation).length() - ra - rb)
+            })
+            .collect()
+    }
+
+    /// Where each preload spring's part sits in its travel, in the order of [`Arm::springs`]:
+    /// displacement along the spring from its mount's centre over the travel each way (±1 at a
+    /// stop, where the stop and not the spring sets the contact's load).
+    #[must_use]
+    pub fn spring_strokes(&self, world: &PhysicsWorld) -> Vec<f64> {
+        self.spring_joints
+            .iter()
+            .map(|&(h, travel)| {
+                let Some(j) = world.impulse_joints.get(h) else {
+                    return f64::NAN;
+                };
+                let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
+                let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
+                f64_of((f1.inverse() * f2).translation.x / travel)
             })
             .collect()
     }
