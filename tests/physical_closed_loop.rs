@@ -14,6 +14,9 @@
 //! is not capped); the drive wheels' slip is reported. Its error curves stay within RMS 5 mm
 //! (l), 2 mm (l_m) and, with orientation, 0.02 rad (θ̃_m) of the ideal ones over the last 30 s:
 //! the same scale as the targets, so that the two engines agree, not only both converge.
+//! Every rolling contact of the arm stays below its material's static contact limit at the
+//! peak normal force of the run: the Hertz pressure `dnmm inspect` gives for the contact at
+//! rest, scaled by (peak / rest)^(1/3) as Hertz's law for a fixed pair of spheres says.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -181,11 +184,60 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
     }
 }
 
+/// The peak Hertz pressure of every arm contact over the run, against its material's limit.
+fn check_contact_pressures(scenario: &str, physical: &Rows) {
+    let out = dnmm(&["inspect", "--json", "--scenario", scenario]);
+    assert!(out.status.success(), "{scenario}: {}", stderr(&out));
+    let inventory: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut checked = 0;
+    for c in inventory["contacts"].as_array().unwrap() {
+        let (Some(rest_pa), Some(limit_pa), Some(rest_n)) = (
+            c["hertz_pressure_pa"].as_f64(),
+            c["material_limit_pa"].as_f64(),
+            c["normal_force_n"].as_f64(),
+        ) else {
+            continue;
+        };
+        let column = format!("{}_force", snake(c["name"].as_str().unwrap()));
+        let peak_n = max_abs(&physical.col(&column));
+        let peak_pa = rest_pa * (peak_n / rest_n).cbrt();
+        eprintln!(
+            "{scenario}, physical: {column} peak {peak_n:.0} N (at rest {rest_n:.0} N): {:.2} GPa, limit {:.1} GPa ({:.0} % of it)",
+            peak_pa / 1e9,
+            limit_pa / 1e9,
+            100.0 * peak_pa / limit_pa
+        );
+        assert!(
+            peak_pa < limit_pa,
+            "{scenario}: {column} at {peak_n} N presses {peak_pa} Pa, over the limit {limit_pa} Pa"
+        );
+        checked += 1;
+    }
+    assert!(
+        checked >= 9,
+        "{scenario}: only {checked} contacts with a limit"
+    );
+}
+
+/// The CSV column stem of a contact's name (as `dnmm` writes it).
+fn snake(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    out.trim_matches('_').to_owned()
+}
+
 #[test]
 fn with_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_meets_the_targets() {
     let (ideal, physical) = run("bounded-orientation");
     check_bounds_and_ideal("bounded-orientation", &ideal, &physical);
     check_physical_targets("bounded-orientation", &ideal, &physical);
+    check_contact_pressures("bounded-orientation", &physical);
 }
 
 #[test]
@@ -194,4 +246,5 @@ fn without_orientation_both_engines_run_within_the_bounds_and_the_physical_robot
     let (ideal, physical) = run("bounded-no-orientation");
     check_bounds_and_ideal("bounded-no-orientation", &ideal, &physical);
     check_physical_targets("bounded-no-orientation", &ideal, &physical);
+    check_contact_pressures("bounded-no-orientation", &physical);
 }

@@ -18,6 +18,13 @@
 use crate::spec::ArmSpec;
 use nalgebra::Vector3;
 
+/// Distance of the sine bevel pair's apex A from the sine wheel's centre, over r_OWs + r_W1.
+/// The sine shaft slides along its axis under its spring, so friction at W1 can hold it
+/// against its spring: the normal force there can grow to 1/(cos β − μ sin β) of what the
+/// springs set, β the angle between W1's contact normal and the shaft axis. At 1/√2 (a
+/// symmetric 45° bevel pair) that is 3.5 at μ = 0.6; at 0.4 (β = 24°), 1.5.
+pub const W1_APEX_OFFSET: f64 = 0.4;
+
 /// ω_B/ω_A for a rolling point contact at C between a body turning about axis `a` through
 /// `pa` and one turning about `b` through `pb` (both rates relative to one frame).
 #[must_use]
@@ -145,11 +152,10 @@ impl ArmLayout {
             let l = link_lengths_m[g];
             let joint_next = Vector3::new(l, 0.0, 0.0);
             // Sine shaft from A on the sine wheel's axis line (on the −e_c side) to B on joint
-            // i+1's axis, raised along n̂ away from the cosine shaft. A sits as far from the
-            // sine wheel's centre as W1 will be from A: a 90° bevel pair whose contact is well
-            // off both axes.
+            // i+1's axis, raised along n̂ away from the cosine shaft. A near the sine wheel's
+            // centre makes W1's contact normal nearly axial (see `W1_APEX_OFFSET`).
             let r_w1 = spec.shaft_near_radius_m;
-            let h_a = (r_os + r_w1) / std::f64::consts::SQRT_2;
+            let h_a = W1_APEX_OFFSET * (r_os + r_w1);
             let a_pt = o_center - ec * h_a;
             let b_pt = joint_next + nz * (lateral + 4.0 * rb);
             let axis = (b_pt - a_pt).normalize();
