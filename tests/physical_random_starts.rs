@@ -3,8 +3,8 @@
 //! starts of `bounded-orientation` (θ uniform in [−π, π]³), the platform on its path as in the
 //! scenario, inputs |u1|, |u2| ≤ 3 rad/s. A start passes when the 30 s run ends without a stop
 //! and the arm converges by 30 s to the physical bounds (|l_m| < 2 mm, |θ̃_m| < 0.02 rad) and
-//! stays there to the end. At least 90 % must pass; the failures are printed. The mode without
-//! orientation is not judged here: it does not yet reach 90 % on the physical engine.
+//! stays there to the end. At least 90 % must pass; the failures are printed. The same for
+//! `bounded-no-orientation`, where the arm must reach its path (|l_m| < 2 mm) and move along it.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -39,5 +39,11 @@ fn share(scenario: &str, duration_s: f64, count: usize) -> f64 {
 #[test]
 fn with_orientation_the_physical_arm_converges_from_random_starts() {
     let s = share("bounded-orientation", 30.0, 20);
+    assert!(s >= 0.9, "{s}");
+}
+
+#[test]
+fn without_orientation_the_physical_arm_converges_from_random_starts() {
+    let s = share("bounded-no-orientation", 30.0, 20);
     assert!(s >= 0.9, "{s}");
 }

@@ -341,11 +341,15 @@ impl Controller {
                     (over > 1.0).then(|| [u.x / over, u.y / over])
                 }
             };
-            // Steering ramps its own moves; law (19) after it starts from its last command
-            // under the same bound on |u̇| (a step excites the passive joints). Kernel
-            // following is not limited: its command turns fast near folds, and lagging there
-            // leaves the path (measured: the ideal acceptance fell below 95 %).
-            let u = if matches!(state.arm_phase, ArmPhase::Steer(_) | ArmPhase::Follow(_)) {
+            // Steering ramps its own moves; law (19) after it, and kernel following as it
+            // takes over, start from the last command under the same bound on |u̇| (a step
+            // excites the passive joints and, through the arm's reaction, lifts the platform
+            // off its wheels). Once caught up, kernel following is not limited: its command
+            // turns fast near folds, and lagging there leaves the path.
+            let ramping_in = matches!(&state.arm_phase, ArmPhase::Follow(f) if f.ramping());
+            let u = if matches!(state.arm_phase, ArmPhase::Steer(_))
+                || matches!(state.arm_phase, ArmPhase::Follow(_)) && !ramping_in
+            {
                 u
             } else {
                 let target = u.unwrap_or([requested_arm.u1_rad_s, requested_arm.u2_rad_s]);

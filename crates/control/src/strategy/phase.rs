@@ -63,6 +63,17 @@ pub struct FollowState {
     pub(super) window: (f64, f64),
     /// ∫ l_m dt since following began (m·s), for the integral action.
     pub(super) l_m_integral_m_s: f64,
+    /// Whether the applied command is still ramping from the previous phase's last one to the
+    /// kernel-following command (under the bound on |u̇|).
+    pub(super) ramping: bool,
+}
+
+impl FollowState {
+    /// Whether the command still ramps in from the phase before (see [`FollowState`]).
+    #[must_use]
+    pub fn ramping(&self) -> bool {
+        self.ramping
+    }
 }
 
 /// The arm's part of the controller state.
@@ -209,7 +220,7 @@ impl Strategy {
                         / self.config.tuning.follow_integral_per_s2;
                     integral = (integral + errors.l_m * self.config.period_s).clamp(-most, most);
                 }
-                let (_, direction) = follow_command(
+                let (u, direction) = follow_command(
                     jac,
                     self.follow_feedback(errors.l_m, integral),
                     Some(f.direction),
@@ -217,11 +228,14 @@ impl Strategy {
                     self.config.tuning.follow_lambda_per_s,
                     self.config.u_max_rad_s,
                 );
+                let step = self.config.accel_max_rad_s2 * self.config.period_s;
+                let caught_up = (0..2).all(|i| (u[i] - applied[i]).abs() <= step);
                 ArmPhase::Follow(FollowState {
                     direction,
                     on_path,
                     window,
                     l_m_integral_m_s: integral,
+                    ramping: f.ramping && !caught_up,
                 })
             }
         }
@@ -303,6 +317,7 @@ impl Strategy {
                     on_path: false,
                     window: (t_s, errors.s_m),
                     l_m_integral_m_s: 0.0,
+                    ramping: true,
                 })
             }
         }
