@@ -73,6 +73,11 @@ pub struct VisualGeometry {
     pub mount: ArmMount,
     /// Radius of the gear balls drawn at the joints (m).
     pub ball_radius_m: f64,
+    /// Radius of the links' tubes (m).
+    pub link_radius_m: f64,
+    /// The mast carrying a raised arm base: its bottom and top centres in the chassis frame
+    /// (m) and its radius (m).
+    pub mast_m: Option<([[f64; 3]; 2], f64)>,
 }
 
 impl Default for VisualGeometry {
@@ -86,6 +91,8 @@ impl Default for VisualGeometry {
                 height_m: 0.3,
             },
             ball_radius_m: 0.02,
+            link_radius_m: 0.012,
+            mast_m: None,
         }
     }
 }
@@ -247,6 +254,15 @@ impl Engine for IdealEngine {
                 half_extents_m: v.chassis_half_m,
             },
         }];
+        if let Some(([bottom, top], radius_m)) = v.mast_m {
+            out.push(VisualBody {
+                path: "platform/mast".into(),
+                shape: Shape::Capsule {
+                    radius_m,
+                    half_length_m: 0.5 * (top[2] - bottom[2]),
+                },
+            });
+        }
         for side in ["left", "right"] {
             out.push(VisualBody {
                 path: format!("platform/{side}_wheel"),
@@ -259,7 +275,7 @@ impl Engine for IdealEngine {
             out.push(VisualBody {
                 path: format!("arm/link_{}", i + 1),
                 shape: Shape::Capsule {
-                    radius_m: 0.012,
+                    radius_m: v.link_radius_m,
                     half_length_m: 0.5 * l,
                 },
             });
@@ -284,6 +300,20 @@ impl Engine for IdealEngine {
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
         );
         out.push(pose3(&chassis));
+        if let Some(([bottom, top], _)) = v.mast_m {
+            // Capsules lie along their frame's x: turned onto the chassis' z.
+            let center = Vector3::from(bottom).lerp(&Vector3::from(top), 0.5);
+            out.push(pose3(
+                &(chassis
+                    * Isometry3::from_parts(
+                        Translation3::from(center),
+                        UnitQuaternion::from_axis_angle(
+                            &Vector3::y_axis(),
+                            -std::f64::consts::FRAC_PI_2,
+                        ),
+                    )),
+            ));
+        }
         let half_b = 0.5 * v.wheel_separation_m;
         for (side, angle) in [
             (1.0, self.wheel_angles_rad[0]),

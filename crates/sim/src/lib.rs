@@ -88,8 +88,14 @@ fn ideal_mode(s: &Scenario) -> IdealMode {
 }
 
 /// The ideal twin drawn with the physical robot's dimensions, so the two overlay.
-fn ghost(s: &Scenario) -> VisualGeometry {
+fn ghost(s: &Scenario, robot: &dnmm_scenario::Robot) -> VisualGeometry {
     let p = &s.physical.platform;
+    let mast_m = robot.platform_bodies().mast_m.map(|[bottom, top]| {
+        (
+            [bottom.into(), top.into()],
+            dnmm_scenario::mechanism::MAST_RADIUS_M,
+        )
+    });
     VisualGeometry {
         chassis_half_m: p.chassis_size_m.map(|v| 0.5 * v),
         wheel_radius_m: p.wheel_radius_m,
@@ -99,6 +105,8 @@ fn ghost(s: &Scenario) -> VisualGeometry {
             height_m: s.arm.mount_m[1],
         },
         ball_radius_m: s.physical.arm.ball_radius_m,
+        link_radius_m: s.physical.arm.link_radius_m,
+        mast_m,
     }
 }
 
@@ -140,7 +148,7 @@ impl Session {
                     &built.initial_joints_rad,
                     ideal_mode(&scenario),
                 )?
-                .with_visuals(ghost(&scenario)),
+                .with_visuals(ghost(&scenario, &built.robot)),
             )
         } else {
             None
