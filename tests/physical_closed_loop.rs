@@ -11,7 +11,8 @@
 //! or ṡ ≥ 0.8·v2 over the last 10 s (no orientation). The platform's commands respect the
 //! acceleration bounds (1 m/s², 2 rad/s²) on both engines; no body comes within a factor ten of
 //! the guard's bounds (50 m/s, 5000 rad/s), which lie ten times below Rapier's speed cap (spin
-//! is not capped); the drive wheels' slip is reported. Its error curves stay within RMS 5 mm
+//! is not capped); the drive wheels slip less than 1 % of v after the first 0.1 s (wherever
+//! |v| > 0.1 m/s) and the chassis tilts less than 2°. Its error curves stay within RMS 5 mm
 //! (l), 2 mm (l_m) and, with orientation, 0.02 rad (θ̃_m) of the ideal ones over the last 30 s:
 //! the same scale as the targets, so that the two engines agree, not only both converge.
 //! Every rolling contact of the arm stays below its material's static contact limit at the
@@ -167,6 +168,13 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
          largest drive-wheel slip after 0.1 s (where |v| > 0.1 m/s): {:.2} % of v",
         100.0 * slip
     );
+    let tilt = max_abs(&physical.col("roll")).max(max_abs(&physical.col("pitch")));
+    eprintln!(
+        "{scenario}, physical: largest roll or pitch {:.2}°",
+        tilt.to_degrees()
+    );
+    assert!(slip < 0.01, "{scenario}: drive-wheel slip {slip} of v");
+    assert!(tilt.to_degrees() < 2.0, "{scenario}: tilt {tilt} rad");
     assert!(fastest < 5.0, "{scenario}: fastest body {fastest} m/s");
     assert!(spin < 500.0, "{scenario}: fastest spin {spin} rad/s");
     assert!(platform("l") < 0.01, "{scenario}: platform |l|");

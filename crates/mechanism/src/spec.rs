@@ -105,6 +105,11 @@ pub struct PlatformSpec {
     pub tyre_thickness_m: f64,
     /// Friction coefficient of the rubber tyres on the concrete floor.
     pub wheel_friction: f64,
+    /// Stiffness of each drive wheel's suspension spring (N/m).
+    pub wheel_spring_n_m: f64,
+    /// Load of each drive wheel's spring with the chassis level on a flat floor (N): the drive
+    /// wheels carry this whatever the arm does, the casters the rest of the robot's weight.
+    pub wheel_preload_n: f64,
     /// Caster ball radius (m).
     pub caster_radius_m: f64,
     /// Caster distance ahead of and behind the axle (m).
@@ -133,6 +138,9 @@ impl Default for PlatformSpec {
             tyre_width_m: 0.05,
             tyre_thickness_m: 0.02,
             wheel_friction: 0.8,
+            // 6 mm of static deflection; the casters keep the rest of the 80 kg robot.
+            wheel_spring_n_m: 50_000.0,
+            wheel_preload_n: 300.0,
             caster_radius_m: 0.04,
             caster_offset_m: 0.4,
             caster_friction: 0.5,

@@ -205,6 +205,16 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
             Range::positive(10.0),
         ),
         (
+            "platform.wheel_spring_n_m",
+            p.wheel_spring_n_m,
+            Range::positive(1e8),
+        ),
+        (
+            "platform.wheel_preload_n",
+            p.wheel_preload_n,
+            Range::non_negative(1e5),
+        ),
+        (
             "platform.motor_gain_n_m_s",
             p.motor_gain_n_m_s,
             Range::positive(1e6),

@@ -256,7 +256,7 @@ impl PhysicalEngine {
             ));
         }
         let stiffness_n_m = self.robot().spec().arm.spring_n_m;
-        let springs = self
+        let mut springs: Vec<SpringEntry> = self
             .arm
             .springs
             .iter()
@@ -266,6 +266,14 @@ impl PhysicalEngine {
                 stiffness_n_m,
             })
             .collect();
+        let platform = &self.robot().spec().platform;
+        for side in ["left", "right"] {
+            springs.push(SpringEntry {
+                name: format!("{side} wheel suspension"),
+                preload_n: platform.wheel_preload_n,
+                stiffness_n_m: platform.wheel_spring_n_m,
+            });
+        }
         Inventory {
             bodies,
             joints,

@@ -3,8 +3,12 @@
 //! x axis the heading, y to the left.
 //!
 //! Wheels and casters are spheres: a sphere on a revolute joint is a wheel with a point
-//! contact, which Rapier resolves exactly (a cylinder's rim would be an edge contact). The
-//! casters sit on spherical joints (ball transfer units) and roll in any direction.
+//! contact, which Rapier resolves exactly (a cylinder's rim would be an edge contact). Each
+//! drive wheel hangs on a sprung vertical slide, as an AGV's drive units do: its spring presses
+//! it to the floor with a load the arm's swings do not take away, and the four contacts share
+//! the weight as the springs say (four rigid points on a plane are statically indeterminate:
+//! the chassis rocks on three of them). The casters sit on spherical joints (ball transfer
+//! units) and roll in any direction.
 
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
@@ -42,6 +46,13 @@ pub struct Platform {
     /// The wheel servos (left, right), on `wheel_joints`.
     pub servos: [Servo; 2],
 }
+
+/// Stroke of each drive wheel's suspension either way from its level position (m).
+pub const WHEEL_TRAVEL_M: f32 = 0.02;
+
+/// Damping ratio of the drive wheels' suspension on the load its spring carries, as a
+/// vehicle's shock absorbers: the chassis settles after a bump within a period.
+const SUSPENSION_DAMPING_RATIO: f32 = 0.7;
 
 /// Collision group of the ground.
 pub const GROUND_GROUP: Group = Group::GROUP_1;
@@ -143,16 +154,36 @@ impl Platform {
                     .collision_groups(roller_groups),
                 Some(wheel),
             );
+            // Joint frame: x along the spin axis (the chassis' y, where the servo drives), y
+            // along the suspension's travel (the chassis' z).
+            // (x, y, z) → (Y, Z, X): a third of a turn about (1, 1, 1).
+            let frame = Rotation::from_xyzw(0.5, 0.5, 0.5, 0.5);
+            let k = f32_of(spec.wheel_spring_n_m);
+            let sprung_kg = f32_of(spec.wheel_preload_n / 9.81).max(1.0);
+            let damping = 2.0 * SUSPENSION_DAMPING_RATIO * (k * sprung_kg).sqrt();
             let joint = world.insert_impulse_joint(
                 chassis,
                 wheel,
-                RevoluteJointBuilder::new(Vector::Y)
-                    .local_anchor1(local)
-                    .local_anchor2(Vector::ZERO)
-                    .motor_model(MotorModel::ForceBased)
-                    .motor_velocity(0.0, f32_of(spec.motor_gain_n_m_s))
-                    .motor_max_force(f32_of(spec.motor_max_torque_n_m))
-                    .contacts_enabled(false),
+                GenericJointBuilder::new(
+                    JointAxesMask::LIN_X
+                        | JointAxesMask::LIN_Z
+                        | JointAxesMask::ANG_Y
+                        | JointAxesMask::ANG_Z,
+                )
+                .local_frame1(Pose::from_parts(local, frame))
+                .local_frame2(Pose::from_parts(Vector::ZERO, frame))
+                .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                .motor_velocity(JointAxis::AngX, 0.0, f32_of(spec.motor_gain_n_m_s))
+                .motor_max_force(JointAxis::AngX, f32_of(spec.motor_max_torque_n_m))
+                .motor_model(JointAxis::LinY, MotorModel::ForceBased)
+                .motor_position(
+                    JointAxis::LinY,
+                    -f32_of(spec.wheel_preload_n) / k,
+                    k,
+                    damping,
+                )
+                .limits(JointAxis::LinY, [-WHEEL_TRAVEL_M, WHEEL_TRAVEL_M])
+                .contacts_enabled(false),
             );
             wheels.push((wheel, collider, joint));
         }
