@@ -53,6 +53,12 @@ pub struct SolverSettings {
     /// motor driving a wheel that drives a ball that drives a loaded wheel) need 2 or more to
     /// pass their impulses along.
     pub pgs_iterations: usize,
+    /// Iterations of the relaxation pass inside each substep, the one without position
+    /// correction and the only one where friction is solved. A friction drive carries a
+    /// joint's load through a chain of contacts; with one pass the chain's impulses do not
+    /// settle and the joint rings on the solver's compliance (a mode whose frequency follows
+    /// the substep rate).
+    pub stabilization_iterations: usize,
     /// Natural frequency of the mechanism's contact constraints (Hz). Rapier's contact is a
     /// spring whose stiffness is the pair's effective mass times (2π f)²: for the 33 g steel
     /// wheels 10 kHz gives about 1e8 N/m, the Hertz stiffness of steel balls at these loads,
@@ -72,6 +78,7 @@ impl Default for SolverSettings {
             dt_s: 1e-3,
             substeps: 16,
             pgs_iterations: 6,
+            stabilization_iterations: 1,
             contact_hz: 10_000.0,
             ground_contact_hz: 2000.0,
             length_unit_m: 0.01,

@@ -159,6 +159,10 @@ pub fn validate(spec: &PhysicalSpec, link_lengths_m: &[f64]) -> Result<(), Mecha
     for (field, v) in [
         ("solver.substeps", s.substeps),
         ("solver.pgs_iterations", s.pgs_iterations),
+        (
+            "solver.stabilization_iterations",
+            s.stabilization_iterations,
+        ),
     ] {
         if v == 0 || v > MAX_ITERATIONS {
             return Err(MechanismError::invalid(

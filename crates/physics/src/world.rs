@@ -29,6 +29,7 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
     p.contact_recycling = false;
     p.warmstart_joints = true;
     p.num_internal_pgs_iterations = settings.pgs_iterations;
+    p.num_internal_stabilization_iterations = settings.stabilization_iterations;
     // Damping ratio as Rapier's default: overdamped contacts do not bounce.
     p.contact_softness = SpringCoefficients::new(f32_of(settings.contact_hz), 10.0);
     p.static_contact_softness = SpringCoefficients::new(f32_of(settings.ground_contact_hz), 10.0);
