@@ -154,6 +154,16 @@ fn a_saved_recording_matches_the_run() {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    // The chassis' roll and pitch (rad); the ideal engine has none.
+    let tilt = |row: &[String]| -> [f64; 2] {
+        ["roll", "pitch"].map(|c| {
+            header
+                .iter()
+                .position(|h| *h == c)
+                .and_then(|i| row[i].parse().ok())
+                .unwrap_or(0.0)
+        })
+    };
     let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(str::to_owned).collect())
         .collect();
@@ -202,9 +212,10 @@ fn a_saved_recording_matches_the_run() {
             );
         }
         // Each link is drawn at its midpoint, its x axis along the link, from the engine's
-        // pose and joint angles. The physical robot's chassis tilts by up to a few tenths of a
-        // degree (its reported pose is planar), which moves the arm by millimetres.
-        let tol_m = if engine == "ideal" { 1e-4 } else { 1e-2 };
+        // pose, its chassis' roll and pitch (the physical chassis tilts on its sprung wheels, by
+        // tenths of a degree, which at the top of the 1.7 m mast is centimetres) and the joint
+        // angles. The physical links lie in planes stacked along the joint axes: millimetres.
+        let tol_m = if engine == "ideal" { 1e-4 } else { 5e-3 };
         for (i, l) in LINKS_M.iter().enumerate() {
             let path = format!("/world/{engine}/arm/link_{}", i + 1);
             let (tr, rot) = (&translations[&path], &rotations[&path]);
@@ -213,9 +224,9 @@ fn a_saved_recording_matches_the_run() {
                 logged.len(),
                 "{path}: one transform per logged tick"
             );
-            for (((_, p), (_, q)), row) in tr.iter().zip(rot).zip(&logged) {
+            for ((((_, p), (_, q)), (_, m)), row) in tr.iter().zip(rot).zip(chassis).zip(&logged) {
                 let v = |c: &str| -> f64 { row[col(c)].parse().unwrap() };
-                let (x, y, heading) = (v("x"), v("y"), v("theta"));
+                let (heading, [roll, pitch]) = (v("theta"), tilt(&row[..]));
                 let (mut ahead, mut up, mut angle) = (MOUNT_M[0], MOUNT_M[1], 0.0);
                 for (j, lj) in LINKS_M.iter().enumerate().take(i + 1) {
                     angle += v(&format!("q{}", j + 1));
@@ -223,13 +234,21 @@ fn a_saved_recording_matches_the_run() {
                     ahead += part * angle.cos();
                     up += part * angle.sin();
                 }
-                let expected = [x + ahead * heading.cos(), y + ahead * heading.sin(), up];
+                // Chassis frame to world: heading, then pitch (x up by `pitch`) and roll (y up
+                // by `roll`); small angles, so their order does not matter here.
+                let world = |c: [f64; 3]| {
+                    let (fx, fz) = (c[0] - pitch * c[2], c[2] + pitch * c[0] + roll * c[1]);
+                    let fy = c[1] - roll * c[2];
+                    [
+                        fx * heading.cos() - fy * heading.sin(),
+                        fx * heading.sin() + fy * heading.cos(),
+                        fz,
+                    ]
+                };
+                let offset = world([ahead, 0.0, up - m[2]]);
+                let expected = [m[0] + offset[0], m[1] + offset[1], m[2] + offset[2]];
                 let axis = rotate(q, [1.0, 0.0, 0.0]);
-                let along = [
-                    angle.cos() * heading.cos(),
-                    angle.cos() * heading.sin(),
-                    angle.sin(),
-                ];
+                let along = world([angle.cos(), 0.0, angle.sin()]);
                 let err = (0..3)
                     .map(|k| (p[k] - expected[k]).abs())
                     .fold(0.0, f64::max);
