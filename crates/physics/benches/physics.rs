@@ -1,6 +1,6 @@
-//! Cost of 1 ms of simulated time of the whole robot (platform, 3-link arm, two ball gears:
-//! 20 bodies, 13 rolling contacts) at a few solver settings, with all four actuators driven:
-//! the real-time factor of a physical run is 1 ms over this cost.
+//! Cost of 1 ms of simulated time of the whole robot (platform, 3-link arm on its 1.7 m mast,
+//! two ball gears: 20 bodies, 13 rolling contacts) at a few solver settings, with all four
+//! actuators driven: the real-time factor of a physical run is 1 ms over this cost.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -20,9 +20,10 @@ fn robot(solver: SolverSettings) -> PhysicalEngine {
         },
         ..PhysicalSpec::default()
     };
+    // The built-in scenarios' mount: on the mast, clear of the chassis and the floor.
     let mount = Mount {
         forward_m: 0.0,
-        height_m: 0.3,
+        height_m: 1.7,
     };
     let robot = Robot::new(spec, vec![0.65, 0.65, 0.2], mount).unwrap();
     let mut engine =
@@ -53,6 +54,7 @@ fn bench(c: &mut Criterion) {
     };
     for settings in [
         SolverSettings::default(),
+        setting(1e-3, 16, 6),
         setting(1e-3, 16, 8),
         setting(5e-4, 16, 4),
         setting(5e-4, 16, 2),
