@@ -24,6 +24,7 @@
 mod common;
 
 use common::{dnmm, stderr};
+use dnmm_physics::engine::column_stem;
 
 /// Rows of one engine: column name → values.
 struct Rows {
@@ -206,7 +207,7 @@ fn check_contact_pressures(scenario: &str, physical: &Rows) {
         ) else {
             continue;
         };
-        let column = format!("{}_force", snake(c["name"].as_str().unwrap()));
+        let column = format!("{}_force", column_stem(c["name"].as_str().unwrap()));
         let peak_n = max_abs(&physical.col(&column));
         let peak_pa = rest_pa * (peak_n / rest_n).cbrt();
         eprintln!(
@@ -225,19 +226,6 @@ fn check_contact_pressures(scenario: &str, physical: &Rows) {
         checked >= 9,
         "{scenario}: only {checked} contacts with a limit"
     );
-}
-
-/// The CSV column stem of a contact's name (as `dnmm` writes it).
-fn snake(name: &str) -> String {
-    let mut out = String::new();
-    for c in name.chars() {
-        if c.is_ascii_alphanumeric() {
-            out.push(c.to_ascii_lowercase());
-        } else if !out.ends_with('_') {
-            out.push('_');
-        }
-    }
-    out.trim_matches('_').to_owned()
 }
 
 #[test]

@@ -52,7 +52,10 @@ pub struct PhysicalEngine {
 /// a fixed, uniform slab and stays.
 pub const RECENTER_M: f32 = 0.5;
 
-fn snake(name: &str) -> String {
+/// The stem of a part's or a contact's CSV columns: its name in lower case with every run of
+/// other characters turned into one `_` (`gear 1: ball – sine wheel` → `gear_1_ball_sine_wheel`).
+#[must_use]
+pub fn column_stem(name: &str) -> String {
     let mut out = String::new();
     for c in name.chars() {
         if c.is_ascii_alphanumeric() {
@@ -131,7 +134,7 @@ impl PhysicalEngine {
             ));
         }
         for c in &arm.contacts {
-            let name = snake(&c.name);
+            let name = column_stem(&c.name);
             diagnostic_columns.push(Diagnostic::new(
                 format!("{name}_force"),
                 DiagnosticKind::Force,
@@ -143,7 +146,7 @@ impl PhysicalEngine {
         }
         for (name, _) in &arm.springs {
             diagnostic_columns.push(Diagnostic::new(
-                format!("{}_stroke", snake(name.trim_end_matches(" spring"))),
+                format!("{}_stroke", column_stem(name.trim_end_matches(" spring"))),
                 DiagnosticKind::Stroke,
             ));
         }
