@@ -9,7 +9,8 @@
 //! both engines alike), arm |l_m| < 2 mm over the whole last 10 s (not at one instant: an arm
 //! that wanders may pass through the target at t = 60 s), with |θ̃_m| < 0.02 rad (orientation)
 //! or ṡ ≥ 0.8·v2 over the last 10 s (no orientation). The platform's commands respect the
-//! acceleration bounds (1 m/s², 2 rad/s²) on both engines; no body comes within a factor ten of
+//! acceleration bounds (1 m/s², 2 rad/s²) on both engines, and the arm's commands do not jump
+//! when kernel following takes over from steering; no body comes within a factor ten of
 //! the guard's bounds (50 m/s, 5000 rad/s), which lie ten times below Rapier's speed cap (spin
 //! is not capped); the drive wheels slip less than 1 % of v after the first 0.1 s (wherever
 //! |v| > 0.1 m/s) and the chassis tilts less than 2°. Its error curves stay within RMS 5 mm
@@ -96,6 +97,27 @@ fn check_bounds_and_ideal(scenario: &str, ideal: &Rows, physical: &Rows) {
                 peak <= bound + 1e-9,
                 "{scenario} {name}: |{column}| peaks at {peak} > {bound}"
             );
+        }
+        // Kernel following takes over from steering without a step: the arm's commands move
+        // by at most 5 rad/s² × 1 ms per period as it begins (arm_phase 3 is following).
+        let (phase, u1, u2) = (rows.col("arm_phase"), rows.col("u1"), rows.col("u2"));
+        let following = |k: usize| (phase[k] - 3.0).abs() < 0.5;
+        let entries: Vec<usize> = (1..phase.len() - 1)
+            .filter(|&k| following(k) && !following(k - 1))
+            .collect();
+        assert!(
+            scenario == "bounded-orientation" || !entries.is_empty(),
+            "{scenario} {name}: kernel following never began"
+        );
+        for k in entries {
+            for j in [k, k + 1] {
+                let du = (u1[j] - u1[j - 1]).abs().max((u2[j] - u2[j - 1]).abs());
+                assert!(
+                    du <= 5e-3 * (1.0 + 1e-9),
+                    "{scenario} {name}: the command jumps by {du} rad/s at t = {} s as kernel following begins",
+                    j as f64 * 1e-3
+                );
+            }
         }
         // The platform's accelerations, per 1 ms period (from rest at t = 0).
         for (column, per_s2) in [("v", 1.0), ("omega", 2.0)] {
