@@ -56,16 +56,18 @@ pub fn contact_reading(
     let mut slip_m_s = 0.0_f64;
     for m in pair.solver_manifolds() {
         let n = m.data.normal;
-        let (mut sum, mut count) = (Vector::ZERO, 0.0);
-        for sc in &m.data.solver_contacts {
-            let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
-            sum += (p1 + p2) * 0.5;
-            count += 1.0;
-        }
-        if count == 0.0 {
+        let points = &m.data.solver_contacts;
+        if points.is_empty() {
             continue;
         }
-        let p = sum / count;
+        let sum: Vector = points
+            .iter()
+            .map(|sc| {
+                let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
+                (p1 + p2) * 0.5
+            })
+            .sum();
+        let p = sum / points.len() as f32;
         let v = |h: Option<RigidBodyHandle>| {
             h.and_then(|h| world.bodies.get(h))
                 .map_or(Vector::ZERO, |b| b.velocity_at_point(p))

@@ -144,9 +144,12 @@ impl PhysicalEngine {
                 DiagnosticKind::Slip,
             ));
         }
-        for (name, _) in &arm.springs {
+        for spring in &arm.springs {
             diagnostic_columns.push(Diagnostic::new(
-                format!("{}_stroke", column_stem(name.trim_end_matches(" spring"))),
+                format!(
+                    "{}_stroke",
+                    column_stem(spring.name.trim_end_matches(" spring"))
+                ),
                 DiagnosticKind::Stroke,
             ));
         }

@@ -260,9 +260,9 @@ impl PhysicalEngine {
             .arm
             .springs
             .iter()
-            .map(|(name, preload_n)| SpringEntry {
-                name: name.clone(),
-                preload_n: *preload_n,
+            .map(|spring| SpringEntry {
+                name: spring.name.clone(),
+                preload_n: spring.preload_n,
                 stiffness_n_m,
             })
             .collect();

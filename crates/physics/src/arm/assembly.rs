@@ -1,7 +1,7 @@
 //! Assembly of the arm's bodies, joints, springs and colliders from the robot's layout, and
 //! the settling of the preloads before t = 0.
 
-use super::{Arm, MechanismContact, NamedBody};
+use super::{Arm, MechanismContact, NamedBody, PreloadSpring};
 use crate::convert::f32_of;
 use crate::convert::{from_rapier_pose, to_rapier};
 use crate::platform::arm_structure_groups;
@@ -44,8 +44,7 @@ struct Builder<'w> {
     spec: ArmSpec,
     bodies: Vec<NamedBody>,
     contacts: Vec<MechanismContact>,
-    springs: Vec<(String, f64)>,
-    spring_joints: Vec<(ImpulseJointHandle, f32)>,
+    springs: Vec<PreloadSpring>,
     structure: Vec<(String, ColliderHandle)>,
     next_group: u32,
 }
@@ -137,9 +136,7 @@ impl Builder<'_> {
             .motor_position(JointAxis::LinX, f32_of(force_n) / k, k, damping)
             .limits(JointAxis::LinX, [-travel_m, travel_m])
             .contacts_enabled(false);
-        let handle = self.joint(link, child, joint);
-        self.spring_joints.push((handle, travel_m));
-        handle
+        self.joint(link, child, joint)
     }
 
     /// A mount at `center_link` (link frame) that slides only along `dir_link`, where a
@@ -159,16 +156,22 @@ impl Builder<'_> {
             .unwrap_or_else(|| {
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
             });
-        self.spring_joint(
+        let travel_m = 0.01;
+        let joint = self.spring_joint(
             link,
             mount,
             center_link,
             basis,
             JointAxesMask::LOCKED_PRISMATIC_AXES,
             force_n,
-            0.01,
+            travel_m,
         );
-        self.springs.push((part.name.clone(), force_n.abs()));
+        self.springs.push(PreloadSpring {
+            name: part.name.clone(),
+            preload_n: force_n.abs(),
+            joint,
+            travel_m,
+        });
         mount
     }
 
@@ -221,10 +224,14 @@ impl Builder<'_> {
     ) -> (RigidBodyHandle, ImpulseJointHandle) {
         let pose = world_from_link * Translation3::from(center_link);
         let body = self.body(part, &pose);
-        let j = self.spring_joint(link, body, center_link, basis, locked, force_n, travel_m);
-        self.springs
-            .push((format!("{} spring", part.name), force_n.abs()));
-        (body, j)
+        let joint = self.spring_joint(link, body, center_link, basis, locked, force_n, travel_m);
+        self.springs.push(PreloadSpring {
+            name: format!("{} spring", part.name),
+            preload_n: force_n.abs(),
+            joint,
+            travel_m,
+        });
+        (body, joint)
     }
 }
 
@@ -314,7 +321,6 @@ impl Arm {
             bodies: Vec::new(),
             contacts: Vec::new(),
             springs: Vec::new(),
-            spring_joints: Vec::new(),
             structure: Vec::new(),
             next_group: 0,
         };
@@ -567,7 +573,6 @@ impl Arm {
             bodies,
             contacts,
             springs,
-            spring_joints,
             structure,
             ..
         } = b;
@@ -601,7 +606,6 @@ impl Arm {
             base_from_k0: placement.base_from_k0,
             last_angles: placement.joints_rad.clone(),
             springs,
-            spring_joints,
             structure,
             servos,
         }

@@ -51,6 +51,19 @@ pub struct MechanismContact {
     pub colliders: [ColliderHandle; 2],
 }
 
+/// A preload spring: a constant-target spring on the one free axis of a mount's joint.
+#[derive(Clone, Debug)]
+pub struct PreloadSpring {
+    /// Name, for inventories.
+    pub name: String,
+    /// Its force at the mount's rest position (N).
+    pub preload_n: f64,
+    /// The mount's joint; the spring acts along its frame's x.
+    pub joint: ImpulseJointHandle,
+    /// Travel of the mount each way from its rest position (m).
+    pub travel_m: f32,
+}
+
 /// A body of the arm, named for inventories.
 #[derive(Clone, Debug)]
 pub struct NamedBody {
@@ -93,10 +106,8 @@ pub struct Arm {
     base_from_k0: Isometry3<f64>,
     /// Previous joint angles, for unwrapping.
     last_angles: Vec<f64>,
-    /// Spring preload targets per mount (for inventories): (name, force in N).
-    pub springs: Vec<(String, f64)>,
-    /// The joint of each spring in [`Arm::springs`] and its travel each way (m).
-    spring_joints: Vec<(ImpulseJointHandle, f32)>,
+    /// The preload springs, one per sprung mount.
+    pub springs: Vec<PreloadSpring>,
     /// The structure's colliders (link tubes, counterweights), named.
     pub structure: Vec<(String, ColliderHandle)>,
     /// The two arm servos: joint 1 (u1) and the first input wheel (u2).
@@ -168,15 +179,15 @@ impl Arm {
     /// stop, where the stop and not the spring sets the contact's load).
     #[must_use]
     pub fn spring_strokes(&self, world: &PhysicsWorld) -> Vec<f64> {
-        self.spring_joints
+        self.springs
             .iter()
-            .map(|&(h, travel)| {
-                let Some(j) = world.impulse_joints.get(h) else {
+            .map(|spring| {
+                let Some(j) = world.impulse_joints.get(spring.joint) else {
                     return f64::NAN;
                 };
                 let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
                 let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
-                f64_of((f1.inverse() * f2).translation.x / travel)
+                f64_of((f1.inverse() * f2).translation.x / spring.travel_m)
             })
             .collect()
     }
