@@ -99,14 +99,13 @@ fn format(inv: &Inventory, json: bool) -> String {
             c.name, c.materials[0], c.materials[1], c.friction, c.normal_force_n
         );
     }
-    let stiffness = inv.springs.first().map_or(0.0, |s| s.stiffness_n_m);
-    let _ = writeln!(
-        s,
-        "springs ({}), constant targets, {stiffness} N/m:",
-        inv.springs.len()
-    );
+    let _ = writeln!(s, "springs ({}), constant targets:", inv.springs.len());
     for sp in &inv.springs {
-        let _ = writeln!(s, "  {}: {:.1} N", sp.name, sp.preload_n);
+        let _ = writeln!(
+            s,
+            "  {}: {:.1} N, {} N/m",
+            sp.name, sp.preload_n, sp.stiffness_n_m
+        );
     }
     let _ = writeln!(
         s,
