@@ -21,7 +21,7 @@ fn table(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
         .collect();
     // No field of these sweeps holds a comma except `reason`, which is last.
     let rows = lines
-        .map(|l| l.splitn(27, ',').map(str::to_owned).collect())
+        .map(|l| l.splitn(29, ',').map(str::to_owned).collect())
         .collect();
     (header, rows)
 }
@@ -45,9 +45,11 @@ fn a_grid_runs_every_combination_and_keeps_failures_as_rows() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (header, rows) = table(&out);
     assert_eq!(
-        &header[..4],
+        &header[..6],
         [
             "run",
+            "sweep",
+            "sweep_runs",
             "arm.controller.lambda_l_per_s",
             "arm.link_lengths_m[2]",
             "engine"
@@ -57,8 +59,10 @@ fn a_grid_runs_every_combination_and_keeps_failures_as_rows() {
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
     for (k, row) in rows.iter().enumerate() {
         assert_eq!(row[0], k.to_string(), "run order");
+        assert_eq!((row[1].len(), row[2].as_str()), (16, "6"), "sweep identity");
+        assert_eq!(row[1], rows[0][1], "one fingerprint for the whole sweep");
         let failed = row[col("status")] == "failed";
-        assert_eq!(failed, row[2] == "-0.1", "row {k}: {row:?}");
+        assert_eq!(failed, row[4] == "-0.1", "row {k}: {row:?}");
         if failed {
             let reason = row[col("reason")].as_str();
             assert!(reason.contains("link_lengths_m"), "{reason}");

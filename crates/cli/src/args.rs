@@ -132,7 +132,10 @@ pub struct ReportArgs {
 
 /// Arguments of `dnmm sweep`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub(crate) action: Option<SweepAction>,
     /// Scenario TOML file, or the name of a built-in scenario. Default: paper-orientation.
     #[arg(long, value_name = "FILE")]
     pub(crate) scenario: Option<String>,
@@ -155,12 +158,77 @@ pub struct SweepArgs {
     /// Override `simulation.duration_s` of every run (s).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub(crate) duration: Option<f64>,
+    /// Run only the runs whose index is K mod N, so that N machines share the sweep (then
+    /// `dnmm sweep merge`).
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub(crate) shard: Option<Shard>,
+    /// Print the sweep's plan as JSON (fingerprint, number of runs, each run's values) and
+    /// exit without running.
+    #[arg(long, conflicts_with = "out")]
+    pub(crate) plan: bool,
     /// Summary CSV, one row per run and engine.
+    #[arg(long, value_name = "OUT.csv", required_unless_present = "plan")]
+    pub(crate) out: Option<PathBuf>,
+    /// Print only errors and warnings.
+    #[arg(long, short)]
+    pub(crate) quiet: bool,
+}
+
+/// What `dnmm sweep` does besides running a sweep.
+#[derive(Debug, Clone, Subcommand)]
+pub enum SweepAction {
+    /// Join the parts of a sharded sweep (`--shard K/N`) into one summary in run order, after
+    /// checking that they belong to one sweep and hold every run exactly once.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `dnmm sweep merge`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MergeArgs {
+    /// The parts, in any order.
+    #[arg(value_name = "PART.csv", required = true)]
+    pub(crate) parts: Vec<PathBuf>,
+    /// The merged summary.
     #[arg(long, value_name = "OUT.csv")]
     pub(crate) out: PathBuf,
     /// Print only errors and warnings.
     #[arg(long, short)]
     pub(crate) quiet: bool,
+}
+
+/// One share of a sweep: the runs whose index is `index` mod `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Shard {
+    pub(crate) index: u64,
+    pub(crate) count: u64,
+}
+
+impl Shard {
+    /// Whether run `k` belongs to this shard.
+    pub(crate) fn holds(self, k: usize) -> bool {
+        k as u64 % self.count == self.index
+    }
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("`{s}` is not K/N (shard K of N, 0 <= K < N)"))?;
+    let int = |v: &str, what: &str| {
+        v.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("{what} `{v}` is not a whole number >= 0"))
+    };
+    let (index, count) = (int(k, "K")?, int(n, "N")?);
+    if count == 0 {
+        return Err("N must be at least 1".to_owned());
+    }
+    if index >= count {
+        return Err(format!(
+            "K = {index} must be below N = {count} (shards count from 0)"
+        ));
+    }
+    Ok(Shard { index, count })
 }
 
 impl Default for RunArgs {

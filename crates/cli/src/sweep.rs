@@ -1,9 +1,13 @@
 //! `dnmm sweep`: robustness as data. Runs every combination of the values given to `--set`
 //! (or N seeded random draws) on all cores and writes one summary row per run and engine. A run
 //! that fails (bad override, divergence, even a panic) is a row with its reason, never a crash
-//! of the sweep; rows are written in run order and flushed as they complete.
+//! of the sweep; rows are written in run order and flushed as they complete. `--shard K/N`
+//! runs one share of the runs so that N machines split a sweep, and `dnmm sweep merge`
+//! ([`merge`]) joins their parts into what one machine would have written.
 
-use crate::args::{EngineChoice, ScenarioArgs, SweepArgs};
+mod merge;
+
+use crate::args::{EngineChoice, ScenarioArgs, SweepAction, SweepArgs};
 use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
 use dnmm_control::EntryTable;
@@ -251,14 +255,19 @@ struct Row {
 
 /// The rows of one run: one per engine, or one with the failure.
 fn rows(
-    index: usize,
+    (index, sweep): (usize, &Identity),
     overrides: &[(String, String)],
     result: &Result<Vec<Outcome>, String>,
     wall_s: f64,
 ) -> Vec<Row> {
-    let lead: Vec<String> = std::iter::once(index.to_string())
-        .chain(overrides.iter().map(|(_, v)| csv_field(v)))
-        .collect();
+    let lead: Vec<String> = [
+        index.to_string(),
+        sweep.fingerprint.clone(),
+        sweep.runs.to_string(),
+    ]
+    .into_iter()
+    .chain(overrides.iter().map(|(_, v)| csv_field(v)))
+    .collect();
     match result {
         Err(reason) => {
             let mut r = lead;
@@ -321,8 +330,79 @@ fn rows(
     }
 }
 
-/// Runs the sweep.
+/// The leading columns of every summary row, before the swept keys: the run's index, the
+/// sweep's fingerprint and its number of runs (what `merge` checks parts against).
+pub(crate) const LEAD: [&str; 3] = ["run", "sweep", "sweep_runs"];
+
+/// Which sweep a row belongs to.
+struct Identity {
+    /// A hash of everything that decides the rows (see [`fingerprint`]).
+    fingerprint: String,
+    /// Runs in the whole sweep, every shard together.
+    runs: usize,
+}
+
+/// FNV-1a, 64 bits: stable across platforms and compiler versions, unlike `std`'s hasher, so
+/// that parts written on different machines agree.
+fn fnv1a(parts: &[&[u8]]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for part in parts {
+        // Length first, so that no two lists of parts hash the same bytes.
+        for b in (part.len() as u64).to_le_bytes().iter().chain(part.iter()) {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// The sweep's fingerprint: dnmm's version, the scenario's text (not its path, so that a copy
+/// on another machine matches) and every argument that changes a row.
+fn fingerprint(args: &SweepArgs, scenario_text: &str) -> String {
+    let engine = format!("{:?}", args.engine);
+    let draws = format!("{:?}", args.draws);
+    let seed = args.seed.to_string();
+    let duration = format!("{:?}", args.duration);
+    let mut parts: Vec<&[u8]> = vec![
+        env!("CARGO_PKG_VERSION").as_bytes(),
+        scenario_text.as_bytes(),
+        engine.as_bytes(),
+        draws.as_bytes(),
+        seed.as_bytes(),
+        duration.as_bytes(),
+    ];
+    parts.extend(args.sets.iter().map(|s| s.as_bytes()));
+    format!("{:016x}", fnv1a(&parts))
+}
+
+/// Prints the plan as one JSON object.
+fn print_plan(
+    sweep: &Identity,
+    axes: &[Axis],
+    runs: &[Vec<(String, String)>],
+    todo: &[usize],
+) -> Result<ExitCode, Failure> {
+    let plan = serde_json::json!({
+        "sweep": sweep.fingerprint,
+        "runs": sweep.runs,
+        "keys": axes.iter().map(|a| a.key.as_str()).collect::<Vec<_>>(),
+        "planned": todo
+            .iter()
+            .map(|&k| serde_json::json!({
+                "run": k,
+                "values": runs[k].iter().map(|(_, v)| v.as_str()).collect::<Vec<_>>(),
+            }))
+            .collect::<Vec<_>>(),
+    });
+    println!("{plan}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Runs the sweep, or what `dnmm sweep merge` asks.
 pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
+    if let Some(SweepAction::Merge(merge)) = &args.action {
+        return merge::merge(merge);
+    }
     let axes: Vec<Axis> = args
         .sets
         .iter()
@@ -342,17 +422,30 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     };
     // The file itself must be good: a bad base is bad input, not a sweep of failed rows.
     let (name, _) = base.load()?;
+    let (_, text) = dnmm_sim::scenario_source(args.scenario.as_deref()).map_err(input)?;
     let runs = plan(&axes, args.draws, args.seed);
-    let file = std::fs::File::create(&args.out)
-        .with_context(|| format!("--out {}: cannot create the file", args.out.display()))
+    let sweep = Identity {
+        fingerprint: fingerprint(args, &text),
+        runs: runs.len(),
+    };
+    let todo: Vec<usize> = (0..runs.len())
+        .filter(|&k| args.shard.is_none_or(|s| s.holds(k)))
+        .collect();
+    let Some(out_path) = args.out.as_ref().filter(|_| !args.plan) else {
+        return print_plan(&sweep, &axes, &runs, &todo);
+    };
+    let file = std::fs::File::create(out_path)
+        .with_context(|| format!("--out {}: cannot create the file", out_path.display()))
         .map_err(input)?;
     let mut out = BufWriter::new(file);
-    let header: Vec<String> = std::iter::once("run".to_owned())
+    let header: Vec<String> = LEAD
+        .iter()
+        .map(|c| (*c).to_owned())
         .chain(axes.iter().map(|a| csv_field(&a.key)))
         .chain(COLUMNS.iter().map(|c| (*c).to_owned()))
         .collect();
     let write_err = |e: std::io::Error| {
-        runtime(anyhow::Error::new(e).context(format!("--out {}", args.out.display())))
+        runtime(anyhow::Error::new(e).context(format!("--out {}", out_path.display())))
     };
     writeln!(out, "{}", header.join(",")).map_err(write_err)?;
     out.flush().map_err(write_err)?;
@@ -362,11 +455,14 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
             || std::thread::available_parallelism().map_or(1, usize::from),
             |j| j as usize,
         )
-        .min(runs.len().max(1));
+        .min(todo.len().max(1));
     if !args.quiet {
+        let share = args.shard.map_or_else(String::new, |s| {
+            format!(" (shard {}/{} of {})", s.index, s.count, runs.len())
+        });
         println!(
-            "sweep of {name}: {} run(s) on the {} engine{}, {jobs} at a time, into {}",
-            runs.len(),
+            "sweep of {name}: {} run(s){share} on the {} engine{}, {jobs} at a time, into {}",
+            todo.len(),
             match args.engine {
                 EngineChoice::Both => "ideal and physical",
                 EngineChoice::Ideal => "ideal",
@@ -377,11 +473,11 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
             } else {
                 ""
             },
-            args.out.display()
+            out_path.display()
         );
     }
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = indicatif::ProgressBar::new(runs.len() as u64);
+        let bar = indicatif::ProgressBar::new(todo.len() as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{bar:40} {pos}/{len} runs, {elapsed} wall, eta {eta}",
         ) {
@@ -400,12 +496,13 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let written: Result<(), Failure> = std::thread::scope(|scope| {
         for _ in 0..jobs {
             let tx = tx.clone();
-            let (next, runs, base, engine) = (&next, &runs, &base, args.engine);
-            let shared = (&tables, &warnings);
+            let (next, runs, todo, base, engine) = (&next, &runs, &todo, &base, args.engine);
+            let (shared, sweep) = ((&tables, &warnings), &sweep);
             scope.spawn(move || {
                 loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(run) = runs.get(k) else { break };
+                    let slot = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&k) = todo.get(slot) else { break };
+                    let run = &runs[k];
                     let mut run_args = base.clone();
                     run_args.overrides = run.iter().map(|(k, v)| format!("{k}={v}")).collect();
                     let t0 = std::time::Instant::now();
@@ -420,15 +517,16 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
                             .unwrap_or_default();
                         Err(format!("the run panicked: {what}"))
                     });
-                    let rows = rows(k, run, &result, t0.elapsed().as_secs_f64());
-                    if tx.send((k, rows)).is_err() {
+                    let rows = rows((k, sweep), run, &result, t0.elapsed().as_secs_f64());
+                    if tx.send((slot, rows)).is_err() {
                         break;
                     }
                 }
             });
         }
         drop(tx);
-        // Rows in run order, each flushed as soon as every earlier run has been written.
+        // Rows in run order (`slot` orders this shard's runs), each flushed as soon as every
+        // earlier run has been written.
         let mut pending = BTreeMap::new();
         let mut due = 0usize;
         for (k, rows) in rx {
@@ -468,7 +566,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
             "{} row(s): {converged} converged, {failed} failed runs; wall time {:.2} s; wrote {}",
             total_rows,
             started.elapsed().as_secs_f64(),
-            args.out.display()
+            out_path.display()
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -50,22 +50,31 @@ pub fn load_scenario(
     arg: Option<&str>,
     overrides: &[String],
 ) -> Result<(String, Scenario), ScenarioError> {
+    let (name, text) = scenario_source(arg)?;
+    let s = dnmm_scenario::load_str(&name, &text, overrides)?;
+    Ok((name, s))
+}
+
+/// The name and TOML text of the scenario `arg` names, resolved as [`load_scenario`] does: an
+/// existing file, else a built-in name; none is the built-in paper-orientation.
+///
+/// # Errors
+/// [`ScenarioError::Read`] if the file cannot be read or no built-in has that name.
+pub fn scenario_source(arg: Option<&str>) -> Result<(String, String), ScenarioError> {
     let builtin = match arg {
         None => dnmm_scenario::builtin("paper-orientation"),
         Some(a) if !Path::new(a).exists() => dnmm_scenario::builtin(a),
         Some(_) => None,
     };
     match (builtin, arg) {
-        (Some((name, text)), _) => {
-            let s = dnmm_scenario::load_str(&name, text, overrides)?;
-            Ok((name, s))
-        }
+        (Some((name, text)), _) => Ok((name, text.to_owned())),
         (None, Some(a)) => {
-            let path = Path::new(a);
-            Ok((
-                path.display().to_string(),
-                dnmm_scenario::load_file(path, overrides)?,
-            ))
+            let name = Path::new(a).display().to_string();
+            let text = std::fs::read_to_string(a).map_err(|source| ScenarioError::Read {
+                file: name.clone(),
+                source,
+            })?;
+            Ok((name, text))
         }
         (None, None) => Err(ScenarioError::Read {
             file: "<built-in paper-orientation>".to_owned(),
