@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{BIN, dnmm, stderr};
+use common::{BIN, dnmm, stderr, sweep_rows as rows};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -70,21 +70,6 @@ fn driver(out: &Path, extra: &[&str]) -> Command {
         .arg("--")
         .args(SWEEP);
     c
-}
-
-/// The rows with `wall_s` blanked.
-fn rows(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
-    lines
-        .map(|l| {
-            let mut f: Vec<&str> = l.splitn(header.len(), ',').collect();
-            f[wall] = "";
-            f.join(",")
-        })
-        .collect()
 }
 
 /// The pid of a Ray worker that is running a `run_shard` task (its process title says so).

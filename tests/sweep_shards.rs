@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{BIN, dnmm, stderr};
+use common::{BIN, dnmm, stderr, sweep_rows as rows};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -26,22 +26,6 @@ const GRID: &[&str] = &[
     "--set",
     "arm.controller.lambda_l_per_s=0.5,1.0",
 ];
-
-/// The rows of a summary with `wall_s` blanked (the one column that may differ).
-fn rows(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
-    // `reason`, the last column, is the only one that may hold a comma here.
-    lines
-        .map(|l| {
-            let mut f: Vec<&str> = l.splitn(header.len(), ',').collect();
-            f[wall] = "";
-            f.join(",")
-        })
-        .collect()
-}
 
 fn sweep(extra: &[&str], out: &Path) {
     let mut args = vec!["sweep"];

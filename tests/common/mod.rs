@@ -33,6 +33,24 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The rows of a sweep summary with `wall_s` blanked, the one column that differs between two
+/// runs of the same sweep. Only `reason`, the last column, may hold a comma in the tests' sweeps.
+pub fn sweep_rows(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).expect("the summary is readable");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s");
+    lines
+        .map(|l| {
+            let mut f: Vec<&str> = l.splitn(header.len(), ',').collect();
+            if let Some(w) = wall.filter(|&w| w < f.len()) {
+                f[w] = "";
+            }
+            f.join(",")
+        })
+        .collect()
+}
+
 /// A port nobody listens on right now.
 pub fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0")
