@@ -2,7 +2,9 @@
 //! entity paths a user navigates exist for both engines, the transforms of the platform's
 //! chassis and of every arm link follow the engine's state at the sampled ticks (as the CSV
 //! reports it: pose of M and joint angles, put through the arm's forward kinematics here), and
-//! each scalar series has one value per logged tick equal to the CSV's value at that tick.
+//! each scalar series has one value per logged tick equal to the CSV's value at that tick; the
+//! gap view is physical − ideal of the CSV's values; the 2D figures exist and the figure views
+//! hide their legends.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -263,6 +265,47 @@ fn a_saved_recording_matches_the_run() {
             }
         }
     }
+    // The gap view: physical − ideal at every logged tick, in mm and degrees.
+    let by_engine = |engine: &str| -> Vec<&Vec<String>> {
+        rows.iter().filter(|r| r[0] == engine).step_by(10).collect()
+    };
+    let (ideal, physical) = (by_engine("ideal"), by_engine("physical"));
+    for (series, column, scale) in [
+        ("gap/l_mm", "l", 1e3),
+        ("gap/joints/theta_1", "q1", 180.0 / std::f64::consts::PI),
+        ("gap/joints/theta_3", "q3", 180.0 / std::f64::consts::PI),
+    ] {
+        let values = &scalars[&format!("/plots/{series}")];
+        assert_eq!(
+            values.len(),
+            ideal.len(),
+            "{series}: one value per logged tick"
+        );
+        for ((_, v), (i, p)) in values.iter().zip(ideal.iter().zip(&physical)) {
+            let at = |r: &Vec<String>| -> f64 { r[col(column)].parse().unwrap() };
+            let expected = scale * (at(p) - at(i));
+            assert!(
+                (v[0] - expected).abs() <= 1e-9 * (1.0 + expected.abs()),
+                "{series} at t = {}: {} vs {expected}",
+                i[col("t")],
+                v[0]
+            );
+        }
+    }
+    for path in [
+        "/figs/platform_path/desired",
+        "/figs/platform_path/physical",
+        "/figs/arm_path/ideal",
+        "/plots/gap/end_effector_mm",
+    ] {
+        assert!(entities.contains_key(path), "missing entity {path}");
+    }
+    // The figure views hide their legends: the engines' colours name them.
+    let hidden = entities
+        .keys()
+        .filter(|k| k.starts_with("blueprint:/view/") && k.ends_with("/PlotLegend"))
+        .count();
+    assert!(hidden >= 10, "{hidden} views hide their legend");
 }
 
 #[test]

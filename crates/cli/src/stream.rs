@@ -97,6 +97,12 @@ fn scene_info(args: &RunArgs, scenario: &Scenario, built: &Built) -> SceneInfo {
         mount: built.mount,
         axle_height_m: scenario.physical.platform.wheel_radius_m,
         arm_reach_m: scenario.arm.link_lengths_m.iter().sum(),
+        input_bounds: [
+            scenario.limits.u1_rad_s,
+            scenario.limits.u2_rad_s,
+            scenario.limits.v_m_s,
+            scenario.limits.omega_rad_s,
+        ],
         log_every: args.log_every,
     }
 }

@@ -1,8 +1,9 @@
 //! Rerun logging of dnmm runs: each engine's robot in one 3D view (the ideal twin as a
 //! translucent ghost), the desired paths P(s) in the world and Π(s) in the arm base frame (so it
-//! rides on the platform), trails of the platform point and the end effector, and the paper's
-//! figures 6–13 as time series with both engines overlaid, plus inputs, det K and the physical
-//! engine's diagnostics.
+//! rides on the platform), trails of the platform point and the end effector; one view per paper
+//! figure (6–13) with both engines overlaid in fixed colours (ideal blue, physical orange); the
+//! gap between the engines (joints, end effector, l, θ̃) in degrees and millimetres; the inputs
+//! with their bounds, det K and the physical engine's diagnostics.
 //!
 //! The sink is a [`dnmm_engine::TickSink`]: the runner feeds it like the CSV sink. Not here:
 //! where the stream goes (the binary decides: file, viewer, web viewer).
@@ -25,6 +26,9 @@ pub struct SceneInfo {
     pub axle_height_m: f64,
     /// The arm's reach Σl_i (m): drawn as a circle in the arm plane, which the camera follows.
     pub arm_reach_m: f64,
+    /// Bounds of |u1| (rad/s), |u2| (rad/s), |v| (m/s), |ω| (rad/s), where the scenario sets them:
+    /// drawn as lines beside the inputs.
+    pub input_bounds: [Option<f64>; 4],
     /// Log one tick in this many (≥ 1).
     pub log_every: u64,
 }
@@ -33,6 +37,67 @@ pub struct SceneInfo {
 pub const WORLD: &str = "world";
 /// Root of the time series.
 pub const PLOTS: &str = "plots";
+/// Root of the 2D figures (6: platform path from above; 12: the arm's path in its plane).
+pub const FIGS: &str = "figs";
+
+/// The time series of every engine, `PLOTS/<group>/<name>/<engine>`, in [`series_values`] order.
+const SERIES: [(&str, &str); 16] = [
+    ("platform", "x"),
+    ("platform", "y"),
+    ("platform", "l"),
+    ("platform", "theta_err"),
+    ("arm", "x_err"),
+    ("arm", "z_err"),
+    ("arm", "theta_m_err"),
+    ("arm", "l_m"),
+    ("arm", "ee_x"),
+    ("arm", "ee_z"),
+    ("arm", "det_k"),
+    ("inputs", "u1"),
+    ("inputs", "u2"),
+    ("inputs", "v"),
+    ("inputs", "omega"),
+    ("inputs", "arm_phase"),
+];
+
+/// The values of [`SERIES`] at one tick.
+fn series_values(tick: &Tick<'_>) -> [f64; 16] {
+    let (o, s) = (tick.output, tick.sensors);
+    let foot = o.arm.frame.point_m;
+    [
+        s.platform.x_m,
+        s.platform.y_m,
+        o.platform.l_m,
+        o.platform.theta_err_rad,
+        o.ee_m.x - foot.x,
+        o.ee_m.y - foot.y,
+        o.arm.theta_err_rad,
+        o.arm.l_m,
+        o.ee_m.x,
+        o.ee_m.y,
+        o.det_k,
+        o.command.arm.u1_rad_s,
+        o.command.arm.u2_rad_s,
+        o.command.platform.v_m_s,
+        o.command.platform.omega_rad_s,
+        f64::from(o.arm_phase.code()),
+    ]
+}
+
+/// What one engine showed at one logged tick, kept until the other engine's tick of the same
+/// index arrives, for the gap view.
+#[derive(Clone, Debug)]
+struct Snapshot {
+    index: u64,
+    kind: EngineKind,
+    joints_rad: Vec<f64>,
+    ee_world_m: [f64; 3],
+    l_m: f64,
+    theta_err_rad: f64,
+}
+
+/// Colour of a line that belongs to no engine (bounds, gaps).
+const NEUTRAL: [u8; 4] = [200, 200, 200, 255];
 /// The timeline: simulation seconds.
 pub const TIMELINE: &str = "sim_time";
 
@@ -41,9 +106,21 @@ pub struct RerunSink {
     rec: RecordingStream,
     scene: SceneInfo,
     engines: Vec<EngineInfo>,
-    trails: Vec<[Vec<[f32; 3]>; 2]>,
+    trails: Vec<Trails>,
+    /// The last logged tick of an engine, waiting for its twin's (gap view).
+    pending: Option<Snapshot>,
     live: bool,
     lost: Option<String>,
+}
+
+/// One engine's tracks: the platform point and the end effector in the world (3D), and the
+/// platform point from above and the end effector in the arm plane (figures 6 and 12).
+#[derive(Clone, Debug, Default)]
+struct Trails {
+    platform_m: Vec<[f32; 3]>,
+    end_effector_m: Vec<[f32; 3]>,
+    top_view_m: Vec<[f32; 2]>,
+    arm_plane_m: Vec<[f32; 2]>,
 }
 
 fn color_of(engine: EngineKind, alpha: u8) -> [u8; 4] {
@@ -73,6 +150,7 @@ impl RerunSink {
             scene,
             engines: Vec::new(),
             trails: Vec::new(),
+            pending: None,
             live: false,
             lost: None,
         }
@@ -170,6 +248,7 @@ impl RerunSink {
                     .with_radii([0.01]),
             )
             .map_err(err)?;
+        self.log_figure_styles().map_err(err)?;
         for e in &self.engines {
             let alpha = if e.kind == EngineKind::Ideal { 90 } else { 255 };
             let color = color_of(e.kind, alpha);
@@ -251,6 +330,143 @@ impl RerunSink {
     }
 }
 
+impl RerunSink {
+    /// The desired paths of figures 6 and 12, and each time series' colour and name, so that
+    /// every view shows an engine in the same colour and no view needs a legend.
+    fn log_figure_styles(&self) -> rerun::RecordingStreamResult<()> {
+        let rec = &self.rec;
+        let green = [80, 220, 120, 255];
+        // 2D views draw y downwards: figures are logged with the vertical axis negated.
+        let top: Vec<[f32; 2]> = self
+            .scene
+            .platform_path_m
+            .iter()
+            .map(|p| [p[0] as f32, -p[1] as f32])
+            .collect();
+        let plane: Vec<[f32; 2]> = self
+            .scene
+            .arm_path_m
+            .iter()
+            .map(|p| [p[0] as f32, -p[1] as f32])
+            .collect();
+        for (fig, line) in [("platform_path", top), ("arm_path", plane)] {
+            rec.log_static(
+                format!("{FIGS}/{fig}/desired"),
+                &rerun::LineStrips2D::new([line])
+                    .with_colors([green])
+                    .with_radii([rerun::Radius::new_ui_points(1.5)])
+                    .with_labels(["desired"]),
+            )?;
+        }
+        let style = |path: String, color: [u8; 4], name: &str| {
+            rec.log_static(
+                path,
+                &rerun::SeriesLines::new()
+                    .with_colors([color])
+                    .with_names([name]),
+            )
+        };
+        for e in &self.engines {
+            for (group, name) in SERIES {
+                style(
+                    format!("{PLOTS}/{group}/{name}/{}", e.name),
+                    color_of(e.kind, 255),
+                    &e.name,
+                )?;
+            }
+        }
+        for (name, bound) in INPUTS.iter().zip(self.scene.input_bounds) {
+            if bound.is_some() {
+                style(
+                    format!("{PLOTS}/inputs/{name}/bound_max"),
+                    NEUTRAL,
+                    "+bound",
+                )?;
+                style(
+                    format!("{PLOTS}/inputs/{name}/bound_min"),
+                    NEUTRAL,
+                    "−bound",
+                )?;
+            }
+        }
+        let n_joints = self.engines.iter().map(|e| e.n_joints).max().unwrap_or(0);
+        for i in 0..n_joints {
+            style(
+                format!("{PLOTS}/gap/joints/theta_{}", i + 1),
+                JOINT_COLORS[i % JOINT_COLORS.len()],
+                &format!("θ{}", i + 1),
+            )?;
+        }
+        for name in ["end_effector_mm", "l_mm", "theta_err_deg"] {
+            style(format!("{PLOTS}/gap/{name}"), NEUTRAL, name)?;
+        }
+        Ok(())
+    }
+
+    /// Logs the gap physical − ideal when `now` and the kept snapshot are the two engines at the
+    /// same tick; else keeps `now`.
+    fn log_gap(&mut self, now: Snapshot) -> rerun::RecordingStreamResult<()> {
+        let Some(then) = self
+            .pending
+            .take()
+            .filter(|p| p.index == now.index && p.kind != now.kind)
+        else {
+            self.pending = Some(now);
+            return Ok(());
+        };
+        let (phys, ideal) = match now.kind {
+            EngineKind::Physical => (&now, &then),
+            EngineKind::Ideal => (&then, &now),
+        };
+        let rec = &self.rec;
+        for (i, (p, q)) in phys.joints_rad.iter().zip(&ideal.joints_rad).enumerate() {
+            rec.log(
+                format!("{PLOTS}/gap/joints/theta_{}", i + 1),
+                &rerun::Scalars::single(wrap_pi(p - q).to_degrees()),
+            )?;
+        }
+        let d = phys
+            .ee_world_m
+            .iter()
+            .zip(ideal.ee_world_m)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        for (name, v) in [
+            ("end_effector_mm", 1e3 * d),
+            ("l_mm", 1e3 * (phys.l_m - ideal.l_m)),
+            (
+                "theta_err_deg",
+                wrap_pi(phys.theta_err_rad - ideal.theta_err_rad).to_degrees(),
+            ),
+        ] {
+            rec.log(format!("{PLOTS}/gap/{name}"), &rerun::Scalars::single(v))?;
+        }
+        Ok(())
+    }
+}
+
+/// The inputs, in [`SceneInfo::input_bounds`] order.
+const INPUTS: [&str; 4] = ["u1", "u2", "v", "omega"];
+
+/// Colours of the joints in the gap view.
+const JOINT_COLORS: [[u8; 4]; 4] = [
+    [230, 90, 90, 255],
+    [90, 200, 120, 255],
+    [180, 120, 255, 255],
+    [240, 220, 90, 255],
+];
+
+/// An angle difference in (−π, π].
+fn wrap_pi(a: f64) -> f64 {
+    let w = a.rem_euclid(std::f64::consts::TAU);
+    if w > std::f64::consts::PI {
+        w - std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
 fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     let [ax, ay, az, aw] = a;
     let [bx, by, bz, bw] = b;
@@ -265,7 +481,7 @@ fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 impl TickSink for RerunSink {
     fn begin(&mut self, engines: &[EngineInfo]) -> Result<(), SinkError> {
         self.engines = engines.to_vec();
-        self.trails = engines.iter().map(|_| [Vec::new(), Vec::new()]).collect();
+        self.trails = vec![Trails::default(); engines.len()];
         self.log_static_scene()
     }
 
@@ -289,26 +505,21 @@ impl TickSink for RerunSink {
                 &rerun::Scalars::single(v),
             )
         };
-        let foot = o.arm.frame.point_m;
-        for (group, name, v) in [
-            ("platform", "x", s.platform.x_m),
-            ("platform", "y", s.platform.y_m),
-            ("platform", "l", o.platform.l_m),
-            ("platform", "theta_err", o.platform.theta_err_rad),
-            ("arm", "x_err", o.ee_m.x - foot.x),
-            ("arm", "z_err", o.ee_m.y - foot.y),
-            ("arm", "theta_m_err", o.arm.theta_err_rad),
-            ("arm", "l_m", o.arm.l_m),
-            ("arm", "ee_x", o.ee_m.x),
-            ("arm", "ee_z", o.ee_m.y),
-            ("arm", "det_k", o.det_k),
-            ("inputs", "u1", o.command.arm.u1_rad_s),
-            ("inputs", "u2", o.command.arm.u2_rad_s),
-            ("inputs", "v", o.command.platform.v_m_s),
-            ("inputs", "omega", o.command.platform.omega_rad_s),
-            ("inputs", "arm_phase", f64::from(o.arm_phase.code())),
-        ] {
+        for ((group, name), v) in SERIES.iter().zip(series_values(tick)) {
             scalar(group, name, v).map_err(err)?;
+        }
+        if tick.engine_index == 0 {
+            for (name, bound) in INPUTS.iter().zip(self.scene.input_bounds) {
+                if let Some(b) = bound {
+                    for (side, v) in [("bound_max", b), ("bound_min", -b)] {
+                        rec.log(
+                            format!("{PLOTS}/inputs/{name}/{side}"),
+                            &rerun::Scalars::single(v),
+                        )
+                        .map_err(err)?;
+                    }
+                }
+            }
         }
         if let Some(info) = self.engines.get(tick.engine_index) {
             for (d, v) in info.diagnostics.iter().zip(tick.diagnostics) {
@@ -325,23 +536,59 @@ impl TickSink for RerunSink {
             &rerun::Transform3D::from_translation_rotation(t, q),
         )
         .map_err(err)?;
+        let ee = self.scene.mount.world_from_base_m(&s.platform, o.ee_m);
         if let Some(trail) = self.trails.get_mut(tick.engine_index) {
-            trail[0].push([s.platform.x_m as f32, s.platform.y_m as f32, 0.01]);
-            let ee = self.scene.mount.world_from_base_m(&s.platform, o.ee_m);
-            trail[1].push([ee.x as f32, ee.y as f32, ee.z as f32]);
+            let (x, y) = (s.platform.x_m as f32, s.platform.y_m as f32);
+            trail.platform_m.push([x, y, 0.01]);
+            trail
+                .end_effector_m
+                .push([ee.x as f32, ee.y as f32, ee.z as f32]);
+            trail.top_view_m.push([x, -y]);
+            trail.arm_plane_m.push([o.ee_m.x as f32, -o.ee_m.y as f32]);
             // The whole trail every tenth logged tick: live enough, and not quadratic per tick.
-            if trail[0].len() % 10 == 1 {
-                for (k, name) in ["platform_trail", "end_effector_trail"].iter().enumerate() {
+            if trail.platform_m.len() % 10 == 1 {
+                let color = color_of(tick.kind, 200);
+                for (name, line) in [
+                    ("platform_trail", &trail.platform_m),
+                    ("end_effector_trail", &trail.end_effector_m),
+                ] {
                     rec.log(
                         format!("{WORLD}/{e}/{name}"),
-                        &rerun::LineStrips3D::new([trail[k].clone()])
-                            .with_colors([color_of(tick.kind, 200)])
+                        &rerun::LineStrips3D::new([line.clone()])
+                            .with_colors([color])
                             .with_radii([0.006]),
+                    )
+                    .map_err(err)?;
+                }
+                // Where the engines agree, the physical track runs thin on the ideal one.
+                let (width, order) = match tick.kind {
+                    EngineKind::Ideal => (2.5, 10.0),
+                    EngineKind::Physical => (1.0, 20.0),
+                };
+                for (fig, line) in [
+                    ("platform_path", &trail.top_view_m),
+                    ("arm_path", &trail.arm_plane_m),
+                ] {
+                    rec.log(
+                        format!("{FIGS}/{fig}/{e}"),
+                        &rerun::LineStrips2D::new([line.clone()])
+                            .with_colors([color])
+                            .with_radii([rerun::Radius::new_ui_points(width)])
+                            .with_draw_order(order),
                     )
                     .map_err(err)?;
                 }
             }
         }
+        self.log_gap(Snapshot {
+            index: tick.index,
+            kind: tick.kind,
+            joints_rad: s.joints_rad.clone(),
+            ee_world_m: [ee.x, ee.y, ee.z],
+            l_m: o.platform.l_m,
+            theta_err_rad: o.platform.theta_err_rad,
+        })
+        .map_err(err)?;
         Ok(())
     }
 
@@ -366,54 +613,113 @@ fn transform(p: &Pose3) -> rerun::Transform3D {
 }
 
 /// The layout: a 3D view whose camera follows `follow_engine`'s arm base (the robot stays the
-/// size of the view while it travels tens of metres), an overview of the whole run in a second
-/// tab, and the paper's figures grouped by subsystem on the right (platform: figs 6–8; arm:
-/// figs 9–13; inputs and det K; physical diagnostics).
+/// size of the view while it travels tens of metres) and an overview of the whole run, in tabs on
+/// the left; on the right, tabs of small views: one per paper figure (6–13), the gap between
+/// the engines, the inputs with their bounds, positions, and the physical diagnostics. Time
+/// series carry no legend (each engine has one colour everywhere; the tab names them) except
+/// where the series are not engines. The blueprint and selection panels start collapsed, the
+/// time panel compact.
 ///
-/// Rerun's Rust blueprint API cannot set a view's camera, so the layout is captured as messages
-/// and the camera property is added to the same blueprint store before it is sent.
+/// Rerun's Rust blueprint API cannot set a view's camera or legend, so the layout is captured as
+/// messages and those properties are added to the same blueprint store before it is sent.
 ///
 /// # Errors
 /// The recording refuses a message.
 pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::RecordingStreamResult<()> {
     use rerun::blueprint::{
-        Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs, TimePanel,
-        TimeSeriesView, Vertical, components::PlayState,
+        Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
+        SelectionPanel, Spatial2DView, Spatial3DView, Tabs, TimePanel, TimeSeriesView,
+        components::{PanelState, PlayState},
     };
-    use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
-    let series = |name: &str, origin: &str| {
-        TimeSeriesView::new(name).with_origin(format!("{PLOTS}/{origin}"))
+    use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, PlotLegend};
+    // Where a view's properties live in the blueprint store (only views are given here).
+    let path_of = |view: &ContainerLike| match view {
+        ContainerLike::View(view) => view.blueprint_path().to_string(),
+        _ => String::new(),
     };
-    let plots = Vertical::new([
-        series("Platform: x, y, l, θ̃ (figs 6–8)", "platform").into(),
-        series(
-            "Arm: x, z errors, θ̃_m, l_m, end effector x/z (figs 9–13)",
-            "arm",
-        )
-        .into(),
-        Tabs::new([
-            series("Inputs u1, u2, v, ω", "inputs").into(),
-            series("Physical: forces, slip, ratio errors", "diagnostics").into(),
-        ])
-        .into(),
+    // Views whose legend is hidden.
+    let mut quiet = Vec::new();
+    let mut series = |name: &str, origin: &str, legend: bool| -> ContainerLike {
+        let view: ContainerLike = TimeSeriesView::new(name)
+            .with_origin(format!("{PLOTS}/{origin}"))
+            .into();
+        if !legend {
+            quiet.push(path_of(&view));
+        }
+        view
+    };
+    let figure = |name: &str, origin: &str| -> ContainerLike {
+        Spatial2DView::new(name)
+            .with_origin(format!("{FIGS}/{origin}"))
+            .into()
+    };
+    let figures = Grid::new([
+        figure("Fig 6 · platform path, top view", "platform_path"),
+        series("Fig 7 · l (m)", "platform/l", false),
+        series("Fig 8 · θ̃ (rad)", "platform/theta_err", false),
+        series("Fig 9 · arm x error (m)", "arm/x_err", false),
+        series("Fig 10 · arm z error (m)", "arm/z_err", false),
+        series("Fig 11 · θ̃_m (rad)", "arm/theta_m_err", false),
+        figure("Fig 12 · arm path in its plane (x, z)", "arm_path"),
+        series("Fig 13 · l_m (m)", "arm/l_m", false),
+    ])
+    .with_grid_columns(2)
+    .with_name("Paper figures · ideal blue, physical orange");
+    let gap = Grid::new([
+        series("Joints θ_i, physical − ideal (°)", "gap/joints", true),
+        series("End effector distance (mm)", "gap/end_effector_mm", false),
+        series("Δl (mm)", "gap/l_mm", false),
+        series("Δθ̃ (°)", "gap/theta_err_deg", false),
+    ])
+    .with_grid_columns(2)
+    .with_name("Gap physical − ideal");
+    let inputs = Grid::new([
+        series("u1 (rad/s), bounds grey", "inputs/u1", false),
+        series("u2 (rad/s), bounds grey", "inputs/u2", false),
+        series("v (m/s), bounds grey", "inputs/v", false),
+        series("ω (rad/s), bounds grey", "inputs/omega", false),
+        series("Arm phase (strategy)", "inputs/arm_phase", false),
+        series("det K", "arm/det_k", false),
+    ])
+    .with_grid_columns(2)
+    .with_name("Inputs and limits");
+    let positions = Grid::new([
+        series("Platform x (m)", "platform/x", false),
+        series("Platform y (m)", "platform/y", false),
+        series("End effector x (m)", "arm/ee_x", false),
+        series("End effector z (m)", "arm/ee_z", false),
+    ])
+    .with_grid_columns(2)
+    .with_name("Positions");
+    let diagnostics = series(
+        "Physical: forces, slip, strokes, ratio errors",
+        "diagnostics",
+        true,
+    );
+    let plots = Tabs::new([
+        figures.into(),
+        gap.into(),
+        inputs.into(),
+        positions.into(),
+        diagnostics,
     ]);
     let follow: ContainerLike = Spatial3DView::new(format!(
         "Robot, following the {follow_engine} arm (ideal twin translucent)"
     ))
     .with_origin(WORLD)
     .into();
-    let eye_path = match &follow {
-        ContainerLike::View(view) => format!("{}/EyeControls3D", view.blueprint_path()),
-        _ => unreachable!("a Spatial3DView becomes a view"),
-    };
+    let eye_path = format!("{}/EyeControls3D", path_of(&follow));
     let overview = Spatial3DView::new("Whole run").with_origin(WORLD);
     let layout = Blueprint::new(
         Horizontal::new([Tabs::new([follow, overview.into()]).into(), plots.into()])
-            .with_column_shares([0.6, 0.4]),
+            .with_column_shares([0.55, 0.45]),
     )
+    .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+    .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
     // Live, the cursor follows the newest data; a recording opened later shows its end.
     .with_time_panel(
         TimePanel::new()
+            .with_state(PanelState::Collapsed)
             .with_timeline(TIMELINE)
             .with_play_state(PlayState::Following),
     );
@@ -440,9 +746,10 @@ pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::Recordi
     let Some(activation) = activation else {
         return Ok(());
     };
-    // The camera, in the blueprint store the layout went to. It orbits the tracked entity: the
-    // reach circle (radius Σl_i), so the orbit radius fits the arm. Seen from the right of the
-    // paper's heading (π/4), slightly from above, so the arm's vertical plane faces the eye.
+    // The camera and the legends, in the blueprint store the layout went to. The camera orbits
+    // the tracked entity: the reach circle (radius Σl_i), so the orbit radius fits the arm. Seen
+    // from the right of the paper's heading (π/4), slightly from above, so the arm's vertical
+    // plane faces the eye.
     let (eye_rec, eye_storage) = rerun::RecordingStreamBuilder::new(app)
         .recording_id(activation.blueprint_id.recording_id().clone())
         .blueprint()
@@ -455,6 +762,12 @@ pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::Recordi
             .with_look_target([0.0, 0.0, 0.5])
             .with_tracking_entity(format!("{WORLD}/{follow_engine}/arm_base/reach")),
     )?;
+    for view in &quiet {
+        eye_rec.log(
+            format!("{view}/PlotLegend"),
+            &PlotLegend::new().with_visible(false),
+        )?;
+    }
     layout_msgs.extend(
         eye_storage
             .take()
