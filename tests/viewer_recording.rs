@@ -3,8 +3,9 @@
 //! chassis and of every arm link follow the engine's state at the sampled ticks (as the CSV
 //! reports it: pose of M and joint angles, put through the arm's forward kinematics here), and
 //! each scalar series has one value per logged tick equal to the CSV's value at that tick; the
-//! gap view is physical − ideal of the CSV's values; the 2D figures exist and the figure views
-//! hide their legends.
+//! gap view is physical − ideal of the CSV's values; the contact force arrows are the CSV's
+//! forces; the 2D figures exist and the figure views hide their legends; and the ghost has the
+//! physical robot's dimensions.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -300,6 +301,40 @@ fn a_saved_recording_matches_the_run() {
     ] {
         assert!(entities.contains_key(path), "missing entity {path}");
     }
+    // Contact forces: one arrow per rolling contact, as long as the CSV's force at the
+    // viewer's scale, the wheels' pointing up.
+    let arrows = arrow_vectors(&rrd, "/world/physical/contact_forces");
+    let forces: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.ends_with("_force"))
+        .map(|(i, _)| i)
+        .collect();
+    assert!(forces.len() >= 10, "{forces:?}");
+    assert_eq!(
+        arrows.len(),
+        physical.len(),
+        "one set of arrows per logged tick"
+    );
+    for (set, row) in arrows.iter().zip(&physical) {
+        assert_eq!(set.len(), forces.len());
+        for (v, &c) in set.iter().zip(&forces) {
+            let expected: f64 = row[c].parse().unwrap();
+            let length = v.iter().map(|x| x * x).sum::<f64>().sqrt() / dnmm_viz::ARROW_M_PER_N;
+            assert!(
+                (length - expected).abs() <= 1e-3 * (1.0 + expected),
+                "{} at t = {}: arrow {length} N, CSV {expected} N",
+                header[c],
+                row[col("t")]
+            );
+        }
+        for wheel in set[..2].iter().filter(|v| v.iter().any(|x| *x != 0.0)) {
+            assert!(
+                wheel[2] > 0.0,
+                "a wheel's ground force points up: {wheel:?}"
+            );
+        }
+    }
     // The figure views hide their legends: the engines' colours name them.
     let hidden = entities
         .keys()
@@ -322,4 +357,117 @@ fn connecting_to_nobody_is_refused_not_silently_dropped() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no Rerun viewer answers"));
+}
+
+/// The arrows' vectors logged at `entity`, one list per logged time (m).
+fn arrow_vectors(path: &std::path::Path, entity: &str) -> Vec<Vec<[f64; 3]>> {
+    let file = std::fs::File::open(path).unwrap();
+    let id = rerun::Arrows3D::descriptor_vectors().component;
+    let mut sets = Vec::new();
+    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+        let LogMsg::ArrowMsg(store, arrow) = &msg.unwrap() else {
+            continue;
+        };
+        if store.kind() != rerun::external::re_log_types::StoreKind::Recording {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
+        if chunk.entity_path().to_string() != entity {
+            continue;
+        }
+        for row in chunk.iter_slices::<[f32; 3]>(id) {
+            sets.push(row.iter().map(|v| v.map(f64::from)).collect());
+        }
+    }
+    sets
+}
+
+/// Per entity path of the recording: the sizes its static shape was logged with (box or
+/// ellipsoid half sizes, capsule length then radius), in m.
+fn shape_sizes(path: &std::path::Path) -> BTreeMap<String, Vec<f64>> {
+    let file = std::fs::File::open(path).unwrap();
+    let mut sizes = BTreeMap::new();
+    let halves = [
+        rerun::Boxes3D::descriptor_half_sizes().component,
+        rerun::Ellipsoids3D::descriptor_half_sizes().component,
+    ];
+    let capsule = [
+        rerun::Capsules3D::descriptor_lengths().component,
+        rerun::Capsules3D::descriptor_radii().component,
+    ];
+    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+        let LogMsg::ArrowMsg(store, arrow) = &msg.unwrap() else {
+            continue;
+        };
+        if store.kind() != rerun::external::re_log_types::StoreKind::Recording {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
+        let mut v: Vec<f64> = Vec::new();
+        for id in halves {
+            for row in chunk.iter_slices::<[f32; 3]>(id) {
+                v.extend(row.iter().flat_map(|h| h.iter().map(|x| f64::from(*x))));
+            }
+        }
+        for id in capsule {
+            for row in chunk.iter_slices::<f32>(id) {
+                v.extend(row.iter().map(|x| f64::from(*x)));
+            }
+        }
+        if !v.is_empty() {
+            sizes.insert(chunk.entity_path().to_string(), v);
+        }
+    }
+    sizes
+}
+
+/// The ideal twin is drawn with the physical robot's dimensions, so that where the engines
+/// agree the ghost overlays the robot: chassis box, drive wheels, link tubes and gear balls of
+/// both engines have the same sizes in the recording.
+#[test]
+fn the_ghost_has_the_physical_robots_dimensions() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let out = Command::new(BIN)
+        .args(["run", "--engine", "both", "--duration", "0.01", "--quiet"])
+        .arg("--save")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sizes = shape_sizes(&rrd);
+    let size = |path: &str| -> &Vec<f64> {
+        sizes
+            .get(path)
+            .unwrap_or_else(|| panic!("no shape at {path}; have {:?}", sizes.keys()))
+    };
+    let mut pairs: Vec<(String, String)> = [
+        ("platform/chassis", "platform/chassis"),
+        ("platform/left_wheel", "platform/left_wheel_1"),
+        ("platform/right_wheel", "platform/right_wheel_1"),
+        ("arm/gear_1_ball", "arm/gear_1_ball_1"),
+        ("arm/gear_2_ball", "arm/gear_2_ball_1"),
+    ]
+    .map(|(a, b)| (a.to_owned(), b.to_owned()))
+    .into();
+    pairs.extend((1..=LINKS_M.len()).map(|i| (format!("arm/link_{i}"), format!("arm/link_{i}"))));
+    for (ideal, physical) in pairs {
+        let (a, b) = (
+            size(&format!("/world/ideal/{ideal}")),
+            size(&format!("/world/physical/{physical}")),
+        );
+        assert_eq!(a.len(), b.len(), "{ideal}: {a:?} vs {b:?}");
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() < 1e-6, "{ideal}: ideal {a:?}, physical {b:?}");
+        }
+    }
+    // The links are as long as the scenario says.
+    for (i, l) in LINKS_M.iter().enumerate() {
+        let s = size(&format!("/world/ideal/arm/link_{}", i + 1));
+        assert!((s[0] - l).abs() < 1e-6, "link {}: {s:?}", i + 1);
+    }
 }

@@ -221,6 +221,23 @@ pub trait Engine {
     fn visual_poses(&self, out: &mut Vec<Pose3>) {
         out.clear();
     }
+    /// The force at each rolling contact, in the order of the engine's `*_force` diagnostics
+    /// (asked only by sinks that want poses).
+    fn contact_forces(&self, out: &mut Vec<ContactForce>) {
+        out.clear();
+    }
+}
+
+/// The normal force at one rolling contact, for drawing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForce {
+    /// Centre of the contact patch, world frame (m).
+    pub point_m: [f64; 3],
+    /// Normal force on the pair's first part (the wheel on the ground, the ball on its input
+    /// wheel, …), world frame (N); zero when the parts do not touch.
+    pub force_n: [f64; 3],
+    /// Speed of the relative tangential motion at the patch centre (m/s).
+    pub slip_m_s: f64,
 }
 
 /// One logged control tick of one engine.
@@ -244,6 +261,8 @@ pub struct Tick<'a> {
     pub diagnostics: &'a [f64],
     /// World poses of the engine's visual bodies (empty unless a sink asked for them).
     pub poses: &'a [Pose3],
+    /// Forces at the engine's rolling contacts (empty unless a sink asked for poses).
+    pub contacts: &'a [ContactForce],
 }
 
 /// Description of an engine taking part in a run, given to sinks before the first tick.

@@ -1,6 +1,6 @@
 //! The closed-loop runner: the same controller drives every engine, in lockstep, tick by tick.
 
-use crate::{Engine, EngineError, EngineInfo, Pose3, SinkError, Tick, TickSink};
+use crate::{ContactForce, Engine, EngineError, EngineInfo, Pose3, SinkError, Tick, TickSink};
 use dnmm_control::{ControlOutput, Controller, ControllerState, PlatformPose, Sensors};
 
 /// Timing of a run.
@@ -228,6 +228,7 @@ struct Lane<'e> {
     state: ControllerState,
     diagnostics: Vec<f64>,
     poses: Vec<Pose3>,
+    contacts: Vec<ContactForce>,
     report: EngineReport,
     active: bool,
 }
@@ -282,6 +283,7 @@ pub fn run(
                 state,
                 diagnostics: Vec::new(),
                 poses: Vec::new(),
+                contacts: Vec::new(),
                 report,
                 active: true,
             }
@@ -320,6 +322,7 @@ fn drive(
             lane.engine.diagnostics(&mut lane.diagnostics);
             if wants_poses {
                 lane.engine.visual_poses(&mut lane.poses);
+                lane.engine.contact_forces(&mut lane.contacts);
             }
             sink.record(&Tick {
                 engine: lane.engine.name(),
@@ -331,6 +334,7 @@ fn drive(
                 output: &out,
                 diagnostics: &lane.diagnostics,
                 poses: &lane.poses,
+                contacts: &lane.contacts,
             })?;
             lane.report.observe(t_s, lane.sensors.platform, &out);
             if let Some(stop) = stop_reason(t_s, &out) {

@@ -25,6 +25,10 @@ pub struct ContactReading {
     pub slip_m_s: f64,
     /// Whether the pair touched during the last step.
     pub touching: bool,
+    /// Centre of the contact patch in Rapier's frame (m).
+    pub point_m: [f64; 3],
+    /// Unit contact normal, from the pair's first collider toward its second.
+    pub normal: [f64; 3],
 }
 
 /// Whether two colliders touch (a contact pair with an active contact).
@@ -54,6 +58,9 @@ pub fn contact_reading(
     // turning on the spot also scrubs at the patch's edges, a spin about the normal that is
     // not slip of the wheel.
     let mut slip_m_s = 0.0_f64;
+    let (mut point, mut normal, mut patches) = (Vector::ZERO, Vector::ZERO, 0.0_f32);
+    // Rapier may store the pair the other way round; the normal points from its collider1.
+    let sign = if pair.collider1 == c1 { 1.0 } else { -1.0 };
     for m in pair.solver_manifolds() {
         let n = m.data.normal;
         let points = &m.data.solver_contacts;
@@ -75,10 +82,16 @@ pub fn contact_reading(
         let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
         let tangential = rel - n * rel.dot(n);
         slip_m_s = slip_m_s.max(f64_of(tangential.length()));
+        point += p;
+        normal += n * sign;
+        patches += 1.0;
     }
+    let v3 = |v: Vector| [f64_of(v.x), f64_of(v.y), f64_of(v.z)];
     ContactReading {
         normal_force_n,
         slip_m_s,
         touching: true,
+        point_m: v3(point / patches.max(1.0)),
+        normal: v3(normal.normalize_or_zero()),
     }
 }

@@ -13,7 +13,8 @@ use crate::platform::Platform;
 use crate::world::new_world;
 use dnmm_control::{Command, PlatformPose, Sensors};
 use dnmm_engine::{
-    Diagnostic, DiagnosticKind, Engine, EngineError, EngineKind, Pose3, Shape, VisualBody,
+    ContactForce, Diagnostic, DiagnosticKind, Engine, EngineError, EngineKind, Pose3, Shape,
+    VisualBody,
 };
 use dnmm_mechanism::Robot;
 use rapier3d::prelude::*;
@@ -576,6 +577,21 @@ impl Engine for PhysicalEngine {
                 rotation_xyzw: [f64_of(q.x), f64_of(q.y), f64_of(q.z), f64_of(q.w)],
             });
         }
+    }
+    fn contact_forces(&self, out: &mut Vec<ContactForce>) {
+        out.clear();
+        let readings = self
+            .platform
+            .wheel_contacts(&self.world)
+            .into_iter()
+            .chain(self.arm.contact_readings(&self.world));
+        let [ox, oy] = self.origin_m;
+        out.extend(readings.map(|c| ContactForce {
+            point_m: [c.point_m[0] + ox, c.point_m[1] + oy, c.point_m[2]],
+            // The normal points from the first part toward the second: the first is pushed back.
+            force_n: c.normal.map(|n| -n * c.normal_force_n),
+            slip_m_s: c.slip_m_s,
+        }));
     }
     fn diagnostics(&self, out: &mut Vec<f64>) {
         out.clear();

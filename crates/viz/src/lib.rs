@@ -3,7 +3,8 @@
 //! rides on the platform), trails of the platform point and the end effector; one view per paper
 //! figure (6–13) with both engines overlaid in fixed colours (ideal blue, physical orange); the
 //! gap between the engines (joints, end effector, l, θ̃) in degrees and millimetres; the inputs
-//! with their bounds, det K and the physical engine's diagnostics.
+//! with their bounds, det K and the physical engine's diagnostics; and the normal force at every
+//! rolling contact as an arrow coloured by its slip.
 //!
 //! The sink is a [`dnmm_engine::TickSink`]: the runner feeds it like the CSV sink. Not here:
 //! where the stream goes (the binary decides: file, viewer, web viewer).
@@ -446,6 +447,34 @@ impl RerunSink {
     }
 }
 
+/// Length of a contact force's arrow per newton (m/N): 1 cm per 50 N.
+pub const ARROW_M_PER_N: f64 = 2e-4;
+
+/// Colour of a contact by its slip speed: green at rest, yellow at 1 cm/s, red from 10 cm/s
+/// (a logarithmic scale from 1 mm/s).
+fn slip_color(slip_m_s: f64) -> [u8; 4] {
+    let x = ((slip_m_s.max(1e-3) / 1e-3).log10() / 2.0).clamp(0.0, 1.0);
+    let (r, g) = if x < 0.5 {
+        (2.0 * x, 1.0)
+    } else {
+        (1.0, 2.0 - 2.0 * x)
+    };
+    [(255.0 * r) as u8, (220.0 * g) as u8, 40, 255]
+}
+
+/// The contact forces as arrows from each patch centre, in the order of the engine's `*_force`
+/// diagnostics (a contact that does not touch is an arrow of length zero).
+fn contact_arrows(contacts: &[dnmm_engine::ContactForce]) -> rerun::Arrows3D {
+    rerun::Arrows3D::from_vectors(
+        contacts
+            .iter()
+            .map(|c| f3(c.force_n.map(|f| f * ARROW_M_PER_N))),
+    )
+    .with_origins(contacts.iter().map(|c| f3(c.point_m)))
+    .with_colors(contacts.iter().map(|c| slip_color(c.slip_m_s)))
+    .with_radii([0.004])
+}
+
 /// The inputs, in [`SceneInfo::input_bounds`] order.
 const INPUTS: [&str; 4] = ["u1", "u2", "v", "omega"];
 
@@ -536,6 +565,13 @@ impl TickSink for RerunSink {
             &rerun::Transform3D::from_translation_rotation(t, q),
         )
         .map_err(err)?;
+        if !tick.contacts.is_empty() {
+            rec.log(
+                format!("{WORLD}/{e}/contact_forces"),
+                &contact_arrows(tick.contacts),
+            )
+            .map_err(err)?;
+        }
         let ee = self.scene.mount.world_from_base_m(&s.platform, o.ee_m);
         if let Some(trail) = self.trails.get_mut(tick.engine_index) {
             let (x, y) = (s.platform.x_m as f32, s.platform.y_m as f32);
@@ -704,7 +740,8 @@ pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::Recordi
         diagnostics,
     ]);
     let follow: ContainerLike = Spatial3DView::new(format!(
-        "Robot, following the {follow_engine} arm (ideal twin translucent)"
+        "Robot, following the {follow_engine} arm (ideal twin translucent; contact forces \
+         1 cm per 50 N, green no slip, red ≥ 10 cm/s)"
     ))
     .with_origin(WORLD)
     .into();
