@@ -1,9 +1,10 @@
 //! The Ray driver `tools/ray/dnmm_ray.py` on a real local Ray cluster: a 20-run sweep of short
-//! physical runs through Ray equals, row for row (but `wall_s`), the same sweep through
-//! `dnmm sweep`; with one Ray worker killed (SIGKILL) while it runs a task, Ray runs the task
-//! again and every row still arrives; flags the driver owns and bad sweep arguments are refused
-//! before any task starts. The first sweep starts its own cluster (`--num-cpus 2`); the second
-//! joins `$RAY_ADDRESS` when it is set (`.ci/run` starts one with `ray start --head`).
+//! physical runs from a scenario file, some failing, through Ray in 7 tasks equals, row for row
+//! (but `wall_s`), the same sweep through `dnmm sweep`; with one Ray worker killed (SIGKILL)
+//! while it runs a task, Ray runs the task again and every row still arrives; flags the driver
+//! owns, a bad sweep flag, a missing binary and an unwritable output are refused before any
+//! task starts. The first sweep starts its own cluster (`--num-cpus 2`); the second joins
+//! `$RAY_ADDRESS` when it is set (`.ci/run` starts one with `ray start --head`).
 //!
 //! Needs Python with Ray: `DNMM_RAY_PYTHON`, else `tools/ray/.venv`, which the test makes with
 //! `tools/ray/setup.sh` (python3 and PyPI) when it is missing.
@@ -17,9 +18,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// 20 short physical runs from random joints, some with a negative link, which fail (a row
+/// with its reason, which names the scenario). The scenario is a file, `mine.toml` (the
+/// built-in bounded-orientation), which the driver ships to the workers.
 const SWEEP: &[&str] = &[
     "--scenario",
-    "bounded-orientation",
+    "mine.toml",
     "--engine",
     "physical",
     "--duration",
@@ -32,6 +36,8 @@ const SWEEP: &[&str] = &[
     "arm.initial_joints_rad[0]=-3.0..3.0",
     "--set",
     "arm.initial_joints_rad[1]=-3.0..3.0",
+    "--set",
+    "arm.link_lengths_m[2]=0.2,0.3,-0.1",
 ];
 
 fn root() -> &'static Path {
@@ -62,80 +68,122 @@ fn python() -> PathBuf {
     p
 }
 
-fn driver(out: &Path, extra: &[&str]) -> Command {
+/// The driver, run in `dir` (where `mine.toml` is), with `options` before the sweep's `--`.
+fn driver(dir: &Path, out: &Path, options: &[&str]) -> Command {
     let mut c = Command::new(python());
-    c.arg(root().join("tools/ray/dnmm_ray.py"))
+    c.current_dir(dir)
+        .arg(root().join("tools/ray/dnmm_ray.py"))
         .args(["--dnmm", BIN, "--quiet", "--out", out.to_str().unwrap()])
-        .args(extra)
+        .args(options)
         .arg("--")
         .args(SWEEP);
     c
 }
 
-/// The pid of a Ray worker that is running a `run_shard` task (its process title says so).
+/// The pid of a Ray worker that is running a `run_shard` task: its process title says so and
+/// its child is a `dnmm sweep`.
 fn busy_worker() -> Option<u32> {
     let ps = Command::new("ps")
-        .args(["-eo", "pid=,args="])
+        .args(["-eo", "pid=,ppid=,args="])
         .output()
         .ok()?;
-    String::from_utf8_lossy(&ps.stdout).lines().find_map(|l| {
-        let (pid, args) = l.trim().split_once(' ')?;
-        args.trim_start()
-            .starts_with("ray::run_shard")
-            .then(|| pid.parse().ok())?
+    let text = String::from_utf8_lossy(&ps.stdout);
+    let procs: Vec<(u32, u32, String)> = text
+        .lines()
+        .filter_map(|l| {
+            let mut f = l.split_whitespace();
+            let pid = f.next()?.parse().ok()?;
+            let ppid = f.next()?.parse().ok()?;
+            Some((pid, ppid, f.collect::<Vec<_>>().join(" ")))
+        })
+        .collect();
+    procs.iter().find_map(|(pid, _, args)| {
+        let busy = args.starts_with("ray::run_shard")
+            && procs
+                .iter()
+                .any(|(_, ppid, a)| ppid == pid && a.contains("dnmm sweep"));
+        busy.then_some(*pid)
     })
 }
 
 #[test]
 fn a_ray_sweep_equals_dnmm_sweep_even_when_a_worker_dies() {
     let dir = tempfile::tempdir().unwrap();
+    let o = dnmm(&["scenarios", "--print", "bounded-orientation"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(dir.path().join("mine.toml"), &o.stdout).unwrap();
     let whole = dir.path().join("whole.csv");
-    let mut args = vec!["sweep"];
-    args.extend(SWEEP);
-    args.extend(["--jobs", "2", "--quiet", "--out", whole.to_str().unwrap()]);
-    let o = dnmm(&args);
+    let o = Command::new(BIN)
+        .current_dir(dir.path())
+        .arg("sweep")
+        .args(SWEEP)
+        .args(["--jobs", "2", "--quiet", "--out", whole.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let reference = rows(&whole);
     assert_eq!(reference.len(), 20);
-    assert!(
-        reference.iter().all(|r| r.contains(",physical,ok,")),
-        "{reference:?}"
-    );
+    let ok = reference
+        .iter()
+        .filter(|r| r.contains(",physical,ok,"))
+        .count();
+    let failed: Vec<&String> = reference
+        .iter()
+        .filter(|r| r.contains(",failed,"))
+        .collect();
+    assert!(ok >= 5 && !failed.is_empty(), "{reference:?}");
+    assert!(failed.iter().all(|r| r.contains("mine.toml")), "{failed:?}");
 
     // Refused before any cluster starts.
     let bad = dir.path().join("bad.csv");
-    for (extra, says, code) in [
-        (vec!["--out=x.csv"], "sets this flag", 2),
-        (vec!["--set", "x=1..0"], "range is empty", 2),
+    for (options, extra, says) in [
+        (vec![], vec!["--out=x.csv"], "sets this flag"),
+        (vec![], vec!["--set", "x=1..0"], "range is empty"),
+        (
+            vec!["--dnmm", "/nonexistent/dnmm"],
+            vec![],
+            "/nonexistent/dnmm: cannot run it",
+        ),
+        (
+            vec!["--out", "/nonexistent/x.csv"],
+            vec![],
+            "not a writable folder",
+        ),
     ] {
-        let o = Command::new(python())
-            .arg(root().join("tools/ray/dnmm_ray.py"))
-            .args(["--dnmm", BIN, "--out", bad.to_str().unwrap(), "--"])
-            .args(SWEEP)
+        let o = driver(dir.path(), &bad, &options)
             .args(&extra)
             .output()
             .unwrap();
-        assert_eq!(o.status.code(), Some(code), "{extra:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{extra:?}: {}", stderr(&o));
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{options:?} {extra:?}: {}",
+            stderr(&o)
+        );
+        assert!(
+            stderr(&o).contains(says),
+            "{options:?} {extra:?}: {}",
+            stderr(&o)
+        );
         assert!(!bad.exists());
     }
 
-    // A new local cluster of 2 CPUs, one task per run.
+    // A new local cluster of 2 CPUs; 7 tasks, so most hold several runs.
     let ray = dir.path().join("ray.csv");
-    let o = driver(&ray, &["--num-cpus", "2"])
+    let o = driver(dir.path(), &ray, &["--num-cpus", "2", "--tasks", "7"])
         .env_remove("RAY_ADDRESS")
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(rows(&ray), reference);
 
-    // The same sweep with a worker killed in the middle of a task.
+    // The same sweep, one task per run, with a worker killed in the middle of a task.
     let killed = dir.path().join("killed.csv");
     let own_cluster: &[&str] = match std::env::var_os("RAY_ADDRESS") {
         Some(_) => &[],
         None => &["--num-cpus", "2"],
     };
-    let mut child = driver(&killed, own_cluster)
+    let mut child = driver(dir.path(), &killed, own_cluster)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -153,7 +201,7 @@ fn a_ray_sweep_equals_dnmm_sweep_even_when_a_worker_dies() {
             );
         }
         assert!(Instant::now() < deadline, "no Ray worker ran a task");
-        std::thread::sleep(Duration::from_millis(50));
+        std::thread::sleep(Duration::from_millis(20));
     };
     let kill = Command::new("kill")
         .args(["-9", &victim.to_string()])

@@ -28,8 +28,12 @@ const GRID: &[&str] = &[
 ];
 
 fn sweep(extra: &[&str], out: &Path) {
+    sweep_of(GRID, extra, out);
+}
+
+fn sweep_of(grid: &[&str], extra: &[&str], out: &Path) {
     let mut args = vec!["sweep"];
-    args.extend(GRID);
+    args.extend(grid);
     args.extend(extra);
     args.extend(["--quiet", "--out", out.to_str().unwrap()]);
     let o = dnmm(&args);
@@ -93,7 +97,20 @@ fn merge_refuses_what_is_not_one_whole_sweep() {
         p(name)
     };
     let (a, b) = (half(0, &[], "a.csv"), half(1, &[], "b.csv"));
-    let other_seed = half(1, &["--seed", "9"], "other.csv");
+    // Another sweep with the same columns: other gains.
+    let other = p("other.csv");
+    let mut grid = GRID.to_vec();
+    *grid.last_mut().unwrap() = "arm.controller.lambda_l_per_s=0.5,2.0";
+    sweep_of(&grid, &["--shard", "1/2"], &other);
+    // A part that lost one engine's row of a run.
+    let lost = p("lost.csv");
+    let text = std::fs::read_to_string(&b).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with("5,") || !l.contains(",physical,"))
+        .collect();
+    assert_eq!(kept.len() + 1, text.lines().count());
+    std::fs::write(&lost, kept.join("\n") + "\n").unwrap();
     let third = p("third.csv");
     sweep(&["--shard", "0/3"], &third);
     let cut = p("cut.csv");
@@ -103,7 +120,11 @@ fn merge_refuses_what_is_not_one_whole_sweep() {
     std::fs::write(&not_csv, "hello\n").unwrap();
     let out = p("out.csv");
     for (parts, says) in [
-        (vec![&a, &other_seed], "different sweeps"),
+        (vec![&a, &other], "different sweeps"),
+        (
+            vec![&a, &lost],
+            "run 5 has rows for [ideal] where run 0 has [ideal, physical]",
+        ),
         (vec![&a], "miss 3 of the sweep's 6 runs: 1, 3, 5"),
         (vec![&a, &b, &third], "run 0 is duplicated"),
         (vec![&a, &cut], "cut short"),
@@ -117,11 +138,56 @@ fn merge_refuses_what_is_not_one_whole_sweep() {
         assert!(err.contains(says), "{parts:?}: {err}");
         assert!(!out.exists(), "a refused merge writes nothing");
     }
-    let o = merge(&[&a, &b], &a);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("one of the parts"), "{}", stderr(&o));
-    let o = merge(&[&a, &b], &out);
+    for target in [a.clone(), dir.path().join("sub/../a.csv")] {
+        std::fs::create_dir_all(dir.path().join("sub")).unwrap();
+        let o = merge(&[&a, &b], &target);
+        assert_eq!(o.status.code(), Some(2), "{target:?}");
+        assert!(stderr(&o).contains("one of the parts"), "{}", stderr(&o));
+    }
+    // What an editor may do to a part is still one sweep: CRLF line ends, a blank last line.
+    let edited = p("edited.csv");
+    std::fs::write(&edited, text.replace('\n', "\r\n") + "\r\n").unwrap();
+    let o = merge(&[&a, &edited], &out);
     assert!(o.status.success(), "{}", stderr(&o));
+    let whole = p("whole.csv");
+    sweep(&[], &whole);
+    assert_eq!(rows(&out), rows(&whole));
+    assert!(!std::fs::read_to_string(&out).unwrap().contains('\r'));
+}
+
+#[test]
+fn the_fingerprint_follows_the_runs_not_the_spelling() {
+    let plan = |args: &[&str]| -> String {
+        let mut all = vec!["sweep", "--plan"];
+        all.extend(args);
+        let o = dnmm(&all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["sweep"].as_str().unwrap().to_owned()
+    };
+    let base = plan(&["--set", "limits.u1_rad_s=2,3"]);
+    assert_eq!(base, plan(&["--set", "limits.u1_rad_s= 2, 3"]), "spaces");
+    assert_eq!(
+        base,
+        plan(&["--set", "limits.u1_rad_s=2,3", "--seed", "9"]),
+        "a grid has no seed"
+    );
+    assert_ne!(base, plan(&["--set", "limits.u1_rad_s=2,4"]));
+    assert_ne!(
+        base,
+        plan(&["--set", "limits.u1_rad_s=2,3", "--duration", "5"])
+    );
+    let draws = |seed: &str| {
+        plan(&[
+            "--set",
+            "limits.u1_rad_s=2..3",
+            "--draws",
+            "4",
+            "--seed",
+            seed,
+        ])
+    };
+    assert_ne!(draws("1"), draws("2"), "draws depend on the seed");
 }
 
 #[test]
@@ -207,6 +273,35 @@ fn slurm_and_kubernetes_shards_merge_whole() {
         run(&root.join("tools/cluster/slurm-sweep.sbatch"), &env, &slurm);
     }
     assert_eq!(merged_parts(&slurm), (4, rows(&whole)));
+    // Shard 2 of 4 again, alone (`DNMM_SHARDS=4 DNMM_FIRST_TASK=0 sbatch --array=2`).
+    let again = dir.path().join("again");
+    let env = [
+        ("SLURM_ARRAY_TASK_ID", "2".to_owned()),
+        ("SLURM_ARRAY_TASK_MIN", "2".to_owned()),
+        ("SLURM_ARRAY_TASK_COUNT", "1".to_owned()),
+        ("DNMM_SHARDS", "4".to_owned()),
+        ("DNMM_FIRST_TASK", "0".to_owned()),
+    ];
+    run(&root.join("tools/cluster/slurm-sweep.sbatch"), &env, &again);
+    assert_eq!(
+        rows(&again.join("part-2.csv")),
+        rows(&slurm.join("part-2.csv"))
+    );
+    // An array with holes (--array=0,2) cannot be split by its count.
+    let o = Command::new("bash")
+        .arg(root.join("tools/cluster/dnmm-shard.sh"))
+        .env("DNMM", BIN)
+        .env_remove("DNMM_SHARDS")
+        .envs([
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_MAX", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not contiguous"), "{}", stderr(&o));
     // The Kubernetes job as written: indexed, DNMM_SHARDS equal to its completions.
     let job = std::fs::read_to_string(root.join("tools/cluster/k8s-sweep-job.yaml")).unwrap();
     assert_eq!(yaml_value(&job, "completionMode:"), "Indexed");

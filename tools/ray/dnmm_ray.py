@@ -16,11 +16,9 @@ the driver sets. See docs/scaling.md.
 """
 
 import argparse
-import ctypes
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -30,7 +28,8 @@ import ray
 
 # Flags of `dnmm sweep` that the driver sets itself.
 RESERVED = ("--out", "--shard", "--jobs", "--plan", "--quiet", "-q")
-# What --scenario is replaced by on a worker, which receives the file's text.
+# What --scenario is replaced by on a worker, which receives the file's bytes and writes them
+# under the file's own name (dnmm names a scenario by its file name in a row's reason).
 SHIPPED = "<scenario shipped by dnmm_ray>"
 
 
@@ -109,40 +108,39 @@ def scenario_file(sweep):
     return None
 
 
-def die_with_parent():
-    """Makes dnmm die with the worker that started it (Linux), so no orphan goes on running."""
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-
-
 class DnmmFailed(Exception):
     """dnmm itself refused a shard (not a failed run, which is a row)."""
 
 
+class DnmmKilled(Exception):
+    """dnmm was killed by a signal (the kernel's OOM killer, say): Ray runs the task again."""
+
+
 @ray.remote(num_cpus=1)
-def run_shard(dnmm, sweep, scenario_text, index, count):
+def run_shard(dnmm, sweep, scenario, index, count):
     with tempfile.TemporaryDirectory(prefix="dnmm-shard-") as tmp:
         args = list(sweep)
-        if scenario_text is not None:
-            path = os.path.join(tmp, "scenario.toml")
-            with open(path, "w", encoding="utf-8") as f:
-                f.write(scenario_text)
+        if scenario is not None:
+            name, data = scenario
+            path = os.path.join(tmp, name)
+            with open(path, "wb") as f:
+                f.write(data)
             args = [a.replace(SHIPPED, path) for a in args]
         out = os.path.join(tmp, "part.csv")
         cmd = [dnmm, "sweep", *args, "--shard", f"{index}/{count}", "--jobs", "1"]
+        # setpriv makes dnmm die with this worker (no orphan runs on); preexec_fn is not safe in
+        # Ray's threaded workers.
+        setpriv = shutil.which("setpriv")
+        wrap = [setpriv, "--pdeathsig", "KILL"] if setpriv else []
         proc = subprocess.run(
-            [*cmd, "--quiet", "--out", out],
-            capture_output=True,
-            text=True,
-            preexec_fn=die_with_parent,
-            check=False,
+            [*wrap, *cmd, "--quiet", "--out", out], capture_output=True, text=True, check=False
         )
+        where = f"shard {index}/{count} on {os.uname().nodename}"
+        if proc.returncode < 0:
+            raise DnmmKilled(f"{where}: dnmm was killed by signal {-proc.returncode}")
         if proc.returncode != 0:
             raise DnmmFailed(
-                f"shard {index}/{count} on {os.uname().nodename}: dnmm exited with "
-                f"{proc.returncode}: {proc.stderr.strip()}"
+                f"{where}: dnmm exited with {proc.returncode}: {proc.stderr.strip()}"
             )
         with open(out, encoding="utf-8") as f:
             return index, f.read()
@@ -191,26 +189,47 @@ def connect(args):
         )
 
 
+def refuse(message):
+    print(f"error: {message}", file=sys.stderr)
+    return 2
+
+
 def main(argv):
     args = parse(argv)
-    plan = subprocess.run(
-        [args.dnmm, "sweep", *args.sweep, "--plan"], capture_output=True, text=True, check=False
-    )
+    try:
+        plan = subprocess.run(
+            [args.dnmm, "sweep", *args.sweep, "--plan"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+    except OSError as e:
+        return refuse(f"--dnmm {args.dnmm}: cannot run it ({e.strerror})")
     if plan.returncode != 0:
         sys.stderr.write(plan.stderr)
         return plan.returncode
-    plan = json.loads(plan.stdout)
-    runs = plan["runs"]
+    try:
+        plan = json.loads(plan.stdout)
+        runs = plan["runs"]
+    except (ValueError, KeyError):
+        sys.stdout.write(plan.stdout)
+        return refuse(f"--dnmm {args.dnmm}: `sweep --plan` printed no plan (is it dnmm?)")
+    out_dir = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(out_dir) or not os.access(out_dir, os.W_OK):
+        return refuse(f"--out {args.out}: its folder {out_dir} is not a writable folder")
     tasks = min(args.tasks or runs, runs)
     sweep, shipped = list(args.sweep), None
     found = scenario_file(sweep)
     if found:
         at, path = found
-        with open(path, encoding="utf-8") as f:
-            shipped = f.read()
+        with open(path, "rb") as f:
+            shipped = (os.path.basename(path), f.read())
         sweep[at] = "--scenario=" + SHIPPED if sweep[at].startswith("--scenario=") else SHIPPED
-    parts = args.parts or tempfile.mkdtemp(prefix="dnmm-ray-parts-")
-    os.makedirs(parts, exist_ok=True)
+    try:
+        parts = args.parts or tempfile.mkdtemp(prefix="dnmm-ray-parts-")
+        os.makedirs(parts, exist_ok=True)
+    except OSError as e:
+        return refuse(f"--parts {args.parts}: cannot make the folder ({e.strerror})")
     connect(args)
     cpus = int(ray.cluster_resources().get("CPU", 0))
     if not args.quiet:
@@ -220,7 +239,7 @@ def main(argv):
             flush=True,
         )
     started = time.monotonic()
-    task = run_shard.options(max_retries=args.retries)
+    task = run_shard.options(max_retries=args.retries, retry_exceptions=[DnmmKilled])
     pending = {task.remote(args.dnmm, sweep, shipped, k, tasks): k for k in range(tasks)}
     progress = Progress(runs, args.quiet)
     try:

@@ -290,6 +290,11 @@ impl ScenarioArgs {
         Ok(overrides)
     }
 
+    /// Overrides scenario text already read, named `name` in messages (schema checks only).
+    pub(crate) fn load_text(&self, name: &str, text: &str) -> Result<Scenario, Failure> {
+        dnmm_scenario::load_str(name, text, &self.all_overrides()?).map_err(input)
+    }
+
     /// Loads and overrides the scenario file (schema checks only).
     pub(crate) fn load(&self) -> Result<(String, Scenario), Failure> {
         dnmm_sim::load_scenario(self.scenario.as_deref(), &self.all_overrides()?).map_err(input)

@@ -141,6 +141,13 @@ fn plan(axes: &[Axis], draws: Option<u64>, seed: u64) -> Vec<Vec<(String, String
     }
 }
 
+/// The sweep's scenario, read once: every run starts from the same text. Messages name it by
+/// its file name, not its path, so that a row does not depend on where a machine keeps the file.
+struct Source {
+    label: String,
+    text: String,
+}
+
 /// What one engine of one run gave.
 struct Outcome {
     summary: Summary,
@@ -161,15 +168,16 @@ type Warnings = Mutex<std::collections::BTreeSet<String>>;
 const MAX_WARNINGS: usize = 5;
 
 fn simulate(
-    base: &ScenarioArgs,
+    (base, source): (&ScenarioArgs, &Source),
     choice: EngineChoice,
     (tables, warnings): (&Tables, &Warnings),
 ) -> Result<Vec<Outcome>, String> {
     let failure = |f: Failure| format!("{:#}", f.error);
-    let (name, scenario) = base.load().map_err(failure)?;
+    let name = &source.label;
+    let scenario = base.load_text(name, &source.text).map_err(failure)?;
     let known: Vec<Arc<EntryTable>> = tables.lock().map(|t| t.clone()).unwrap_or_default();
     let mut session = base
-        .session_of(&name, scenario, choice.engines(), &known)
+        .session_of(name, scenario, choice.engines(), &known)
         .map_err(failure)?;
     if let Ok(mut seen) = warnings.lock() {
         seen.extend(session.built().warnings.iter().cloned());
@@ -357,21 +365,23 @@ fn fnv1a(parts: &[&[u8]]) -> u64 {
 }
 
 /// The sweep's fingerprint: dnmm's version, the scenario's text (not its path, so that a copy
-/// on another machine matches) and every argument that changes a row.
-fn fingerprint(args: &SweepArgs, scenario_text: &str) -> String {
+/// on another machine matches) and every argument that decides the runs, as parsed (so that
+/// `a=1, 2` and `a=1,2` are one sweep; the seed only counts with `--draws`).
+fn fingerprint(args: &SweepArgs, axes: &[Axis], scenario_text: &str) -> String {
     let engine = format!("{:?}", args.engine);
-    let draws = format!("{:?}", args.draws);
-    let seed = args.seed.to_string();
+    let draws = args
+        .draws
+        .map_or_else(String::new, |n| format!("{n} draws, seed {}", args.seed));
     let duration = format!("{:?}", args.duration);
+    let axes: Vec<String> = axes.iter().map(|a| format!("{a:?}")).collect();
     let mut parts: Vec<&[u8]> = vec![
         env!("CARGO_PKG_VERSION").as_bytes(),
         scenario_text.as_bytes(),
         engine.as_bytes(),
         draws.as_bytes(),
-        seed.as_bytes(),
         duration.as_bytes(),
     ];
-    parts.extend(args.sets.iter().map(|s| s.as_bytes()));
+    parts.extend(axes.iter().map(|a| a.as_bytes()));
     format!("{:016x}", fnv1a(&parts))
 }
 
@@ -420,12 +430,17 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         overrides: Vec::new(),
         duration: args.duration,
     };
+    let (name, text) = dnmm_sim::scenario_source(args.scenario.as_deref()).map_err(input)?;
+    let label = std::path::Path::new(&name)
+        .file_name()
+        .filter(|_| !name.starts_with("<built-in"))
+        .map_or_else(|| name.clone(), |f| f.to_string_lossy().into_owned());
+    let source = Source { label, text };
     // The file itself must be good: a bad base is bad input, not a sweep of failed rows.
-    let (name, _) = base.load()?;
-    let (_, text) = dnmm_sim::scenario_source(args.scenario.as_deref()).map_err(input)?;
+    base.load_text(&name, &source.text)?;
     let runs = plan(&axes, args.draws, args.seed);
     let sweep = Identity {
-        fingerprint: fingerprint(args, &text),
+        fingerprint: fingerprint(args, &axes, &source.text),
         runs: runs.len(),
     };
     let todo: Vec<usize> = (0..runs.len())
@@ -497,7 +512,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         for _ in 0..jobs {
             let tx = tx.clone();
             let (next, runs, todo, base, engine) = (&next, &runs, &todo, &base, args.engine);
-            let (shared, sweep) = ((&tables, &warnings), &sweep);
+            let (shared, sweep, source) = ((&tables, &warnings), &sweep, &source);
             scope.spawn(move || {
                 loop {
                     let slot = next.fetch_add(1, Ordering::Relaxed);
@@ -507,7 +522,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
                     run_args.overrides = run.iter().map(|(k, v)| format!("{k}={v}")).collect();
                     let t0 = std::time::Instant::now();
                     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        simulate(&run_args, engine, shared)
+                        simulate((&run_args, source), engine, shared)
                     }))
                     .unwrap_or_else(|p| {
                         let what = p

@@ -36,6 +36,10 @@ fn records(text: &str) -> Vec<Record<'_>> {
             (_, '"') => quoted = !quoted,
             (false, ',') => fields.push(std::mem::take(&mut field)),
             (false, '\n') => {
+                // A part edited on Windows ends its lines with \r\n.
+                if field.ends_with('\r') {
+                    field.pop();
+                }
                 fields.push(std::mem::take(&mut field));
                 out.push(Record {
                     line: start_line,
@@ -66,11 +70,15 @@ fn records(text: &str) -> Vec<Record<'_>> {
 /// What one part says about itself.
 struct Part {
     path: PathBuf,
-    header: String,
+    /// The header's fields, and its line as written (with a `\n` line end).
+    header: Vec<String>,
+    header_line: String,
     /// The sweep's fingerprint and number of runs, from its first row (none if it has none).
     sweep: Option<(String, usize)>,
-    /// Per run index, its rows as written, in the part's order.
+    /// Per run index, its rows as written (with `\n` line ends), in the part's order.
     runs: BTreeMap<usize, Vec<String>>,
+    /// Per run index, the engine of each row, or `None` for a failed run's single row.
+    engines: BTreeMap<usize, Vec<Option<String>>>,
 }
 
 fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
@@ -87,17 +95,28 @@ fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
         ));
     }
     let width = head.fields.len();
-    let engine = head.fields.iter().position(|f| f == "engine");
+    let column = |name: &str| head.fields.iter().position(|f| f == name);
+    let (engine, status) = (column("engine"), column("status"));
     let mut part = Part {
         path: path.to_owned(),
-        header: head.raw.to_owned(),
+        header: head.fields.clone(),
+        header_line: format!("{}\n", head.raw.trim_end_matches(['\r', '\n'])),
         sweep: None,
         runs: BTreeMap::new(),
+        engines: BTreeMap::new(),
     };
+    // Blank lines at the end (an editor's) are not rows.
+    let last = recs
+        .iter()
+        .rposition(|r| !r.raw.trim().is_empty())
+        .unwrap_or(0);
     let mut last_run = None;
     let mut engines_of_run: Vec<String> = Vec::new();
-    for r in &recs[1..] {
+    for r in &recs[1..=last] {
         let at = |what: String| anyhow!("{name} line {}: {what}", r.line);
+        if r.raw.trim().is_empty() {
+            return Err(at("an empty line among the rows".to_owned()));
+        }
         if !r.raw.ends_with('\n') {
             return Err(at(
                 "the row is cut short (no line end): the part was not finished".to_owned(),
@@ -141,19 +160,29 @@ fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
         } else {
             engines_of_run.clear();
         }
-        engines_of_run.push(engine_of);
+        engines_of_run.push(engine_of.clone());
         last_run = Some(run);
-        part.runs.entry(run).or_default().push(r.raw.to_owned());
+        let failed = status.is_some_and(|s| r.fields[s] == "failed");
+        part.engines
+            .entry(run)
+            .or_default()
+            .push((!failed).then_some(engine_of));
+        let row = r
+            .raw
+            .strip_suffix("\r\n")
+            .map_or_else(|| r.raw.to_owned(), |l| format!("{l}\n"));
+        part.runs.entry(run).or_default().push(row);
     }
     Ok(part)
 }
 
-/// Lists at most ten indices, then how many more.
-fn some(indices: &[usize]) -> String {
+/// Lists at most ten of `n` indices, then how many in all.
+fn some(indices: &[usize], n: usize) -> String {
     let shown: Vec<String> = indices.iter().take(10).map(usize::to_string).collect();
-    match indices.len() {
-        n if n > 10 => format!("{} … ({n} in all)", shown.join(", ")),
-        _ => shown.join(", "),
+    if n > 10 {
+        format!("{} … ({n} in all)", shown.join(", "))
+    } else {
+        shown.join(", ")
     }
 }
 
@@ -164,11 +193,21 @@ fn merged(parts: &[Part]) -> Result<String, anyhow::Error> {
     };
     for p in &parts[1..] {
         if p.header != first.header {
+            let at = first
+                .header
+                .iter()
+                .zip(&p.header)
+                .position(|(a, b)| a != b)
+                .unwrap_or(first.header.len().min(p.header.len()));
+            let col = |h: &[String]| h.get(at).map_or("(none)".to_owned(), |c| format!("`{c}`"));
             return Err(anyhow!(
-                "{} and {} are parts of different sweeps: their headers differ (swept keys or \
-                 columns)",
+                "{} and {} are parts of different sweeps: their headers differ at column {} \
+                 ({} against {})",
                 first.path.display(),
-                p.path.display()
+                p.path.display(),
+                at + 1,
+                col(&first.header),
+                col(&p.header)
             ));
         }
     }
@@ -207,15 +246,49 @@ fn merged(parts: &[Part]) -> Result<String, anyhow::Error> {
             }
         }
     }
-    let missing: Vec<usize> = (0..*total).filter(|k| !owner.contains_key(k)).collect();
-    if !missing.is_empty() {
+    // Every index in `owner` is below `total` (checked per row), so this counts the missing.
+    let n_missing = total - owner.len();
+    if n_missing > 0 {
+        let missing: Vec<usize> = (0..*total)
+            .filter(|k| !owner.contains_key(k))
+            .take(11)
+            .collect();
         return Err(anyhow!(
-            "the parts miss {} of the sweep's {total} runs: {}",
-            missing.len(),
-            some(&missing)
+            "the parts miss {n_missing} of the sweep's {total} runs: {}",
+            some(&missing, n_missing)
         ));
     }
-    let mut text = first.header.clone();
+    // Every run that did not fail has one row per engine of the sweep.
+    let mut engines: Option<(usize, &Vec<Option<String>>)> = None;
+    for (run, p) in &owner {
+        let list = &p.engines[run];
+        if list.iter().any(Option::is_none) {
+            if list.len() != 1 {
+                return Err(anyhow!(
+                    "{}: run {run} is failed and has other rows",
+                    p.path.display()
+                ));
+            }
+            continue;
+        }
+        match engines {
+            None => engines = Some((*run, list)),
+            Some((first_run, want)) if want != list => {
+                let names = |l: &[Option<String>]| -> String {
+                    l.iter().flatten().cloned().collect::<Vec<_>>().join(", ")
+                };
+                return Err(anyhow!(
+                    "{}: run {run} has rows for [{}] where run {first_run} has [{}]: a row is \
+                     missing or extra",
+                    p.path.display(),
+                    names(list),
+                    names(want)
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    let mut text = first.header_line.clone();
     for (run, p) in owner {
         for row in &p.runs[&run] {
             text.push_str(row);
@@ -224,16 +297,28 @@ fn merged(parts: &[Part]) -> Result<String, anyhow::Error> {
     Ok(text)
 }
 
+/// Where `path` is, with `.` and `..` and links resolved as far as the file system allows (a
+/// file that does not exist yet resolves through its folder).
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    let dir = dir.map_or_else(|| Path::new(".").canonicalize(), Path::canonicalize);
+    match (dir, path.file_name()) {
+        (Ok(d), Some(f)) => d.join(f),
+        _ => path.to_owned(),
+    }
+}
+
 /// Runs `dnmm sweep merge`.
 pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
-    let out = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
-    for p in &args.parts {
-        if std::path::absolute(p).is_ok_and(|p| p == out) {
-            return Err(input(anyhow!(
-                "--out {}: it is one of the parts; write the merge to another file",
-                args.out.display()
-            )));
-        }
+    let out = resolved(&args.out);
+    if args.parts.iter().any(|p| resolved(p) == out) {
+        return Err(input(anyhow!(
+            "--out {}: it is one of the parts; write the merge to another file",
+            args.out.display()
+        )));
     }
     let parts: Vec<Part> = args
         .parts
@@ -247,8 +332,17 @@ pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
         .flat_map(|p| p.runs.values())
         .map(Vec::len)
         .sum();
-    std::fs::File::create(&args.out)
+    // Written beside the target and renamed: a merge that fails leaves no half file.
+    let name = out
+        .file_name()
+        .map_or_else(|| "merge".into(), |f| f.to_string_lossy().into_owned());
+    let partial = out.with_file_name(format!(".{name}.partial"));
+    std::fs::File::create(&partial)
         .and_then(|mut f| f.write_all(text.as_bytes()).and_then(|()| f.sync_all()))
+        .and_then(|()| std::fs::rename(&partial, &out))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&partial);
+        })
         .with_context(|| format!("--out {}: cannot write", args.out.display()))
         .map_err(runtime)?;
     if !args.quiet {
