@@ -359,19 +359,26 @@ fn connecting_to_nobody_is_refused_not_silently_dropped() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no Rerun viewer answers"));
 }
 
+/// The chunks of the recording's data store (the blueprint's left out).
+fn recording_chunks(path: &std::path::Path) -> Vec<Chunk> {
+    let file = std::fs::File::open(path).unwrap();
+    DecoderApp::decode_lazy(std::io::BufReader::new(file))
+        .filter_map(|msg| match msg.unwrap() {
+            LogMsg::ArrowMsg(store, arrow)
+                if store.kind() == rerun::external::re_log_types::StoreKind::Recording =>
+            {
+                Some(Chunk::from_arrow_msg(&arrow).unwrap())
+            }
+            _ => None,
+        })
+        .collect()
+}
+
 /// The arrows' vectors logged at `entity`, one list per logged time (m).
 fn arrow_vectors(path: &std::path::Path, entity: &str) -> Vec<Vec<[f64; 3]>> {
-    let file = std::fs::File::open(path).unwrap();
     let id = rerun::Arrows3D::descriptor_vectors().component;
     let mut sets = Vec::new();
-    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
-        let LogMsg::ArrowMsg(store, arrow) = &msg.unwrap() else {
-            continue;
-        };
-        if store.kind() != rerun::external::re_log_types::StoreKind::Recording {
-            continue;
-        }
-        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
+    for chunk in recording_chunks(path) {
         if chunk.entity_path().to_string() != entity {
             continue;
         }
@@ -385,7 +392,6 @@ fn arrow_vectors(path: &std::path::Path, entity: &str) -> Vec<Vec<[f64; 3]>> {
 /// Per entity path of the recording: the sizes its static shape was logged with (box or
 /// ellipsoid half sizes, capsule length then radius), in m.
 fn shape_sizes(path: &std::path::Path) -> BTreeMap<String, Vec<f64>> {
-    let file = std::fs::File::open(path).unwrap();
     let mut sizes = BTreeMap::new();
     let halves = [
         rerun::Boxes3D::descriptor_half_sizes().component,
@@ -395,14 +401,7 @@ fn shape_sizes(path: &std::path::Path) -> BTreeMap<String, Vec<f64>> {
         rerun::Capsules3D::descriptor_lengths().component,
         rerun::Capsules3D::descriptor_radii().component,
     ];
-    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
-        let LogMsg::ArrowMsg(store, arrow) = &msg.unwrap() else {
-            continue;
-        };
-        if store.kind() != rerun::external::re_log_types::StoreKind::Recording {
-            continue;
-        }
-        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
+    for chunk in recording_chunks(path) {
         let mut v: Vec<f64> = Vec::new();
         for id in halves {
             for row in chunk.iter_slices::<[f32; 3]>(id) {
