@@ -143,7 +143,7 @@ def run_shard(dnmm, sweep, scenario, index, count):
                 f"{where}: dnmm exited with {proc.returncode}: {proc.stderr.strip()}"
             )
         with open(out, encoding="utf-8") as f:
-            return index, f.read()
+            return f.read()
 
 
 class Progress:
@@ -247,8 +247,8 @@ def main(argv):
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
             for ref in ready:
                 k = pending.pop(ref)
-                index, text = ray.get(ref)
-                with open(os.path.join(parts, f"part-{index}.csv"), "w", encoding="utf-8") as f:
+                text = ray.get(ref)
+                with open(os.path.join(parts, f"part-{k}.csv"), "w", encoding="utf-8") as f:
                     f.write(text)
                 progress.advance(len(range(k, runs, tasks)))
     except (ray.exceptions.RayError, KeyboardInterrupt) as e:

@@ -391,7 +391,7 @@ fn print_plan(
     axes: &[Axis],
     runs: &[Vec<(String, String)>],
     todo: &[usize],
-) -> Result<ExitCode, Failure> {
+) -> ExitCode {
     let plan = serde_json::json!({
         "sweep": sweep.fingerprint,
         "runs": sweep.runs,
@@ -405,7 +405,7 @@ fn print_plan(
             .collect::<Vec<_>>(),
     });
     println!("{plan}");
-    Ok(ExitCode::SUCCESS)
+    ExitCode::SUCCESS
 }
 
 /// Runs the sweep, or what `dnmm sweep merge` asks.
@@ -431,9 +431,9 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         duration: args.duration,
     };
     let (name, text) = dnmm_sim::scenario_source(args.scenario.as_deref()).map_err(input)?;
+    // A built-in's name has no folder: it is its own file name.
     let label = std::path::Path::new(&name)
         .file_name()
-        .filter(|_| !name.starts_with("<built-in"))
         .map_or_else(|| name.clone(), |f| f.to_string_lossy().into_owned());
     let source = Source { label, text };
     // The file itself must be good: a bad base is bad input, not a sweep of failed rows.
@@ -447,7 +447,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         .filter(|&k| args.shard.is_none_or(|s| s.holds(k)))
         .collect();
     let Some(out_path) = args.out.as_ref().filter(|_| !args.plan) else {
-        return print_plan(&sweep, &axes, &runs, &todo);
+        return Ok(print_plan(&sweep, &axes, &runs, &todo));
     };
     let file = std::fs::File::create(out_path)
         .with_context(|| format!("--out {}: cannot create the file", out_path.display()))

@@ -14,7 +14,7 @@ mod types;
 pub use build::{Built, Engines};
 pub use dnmm_mechanism::{self as mechanism, PhysicalSpec, Robot};
 pub use error::ScenarioError;
-pub use load::{Override, Segment, load_file, load_str};
+pub use load::{Override, Segment, load_file, load_str, read_file};
 pub use types::*;
 
 /// Scenarios compiled into the binary, by name: the first is the default.

@@ -173,12 +173,19 @@ fn dotted(path: &[Segment]) -> String {
 /// Any [`ScenarioError`]: unreadable, not TOML, bad override, unknown/missing/mistyped field,
 /// non-finite number. Domain checks come after, in [`Scenario::build`].
 pub fn load_file(path: &std::path::Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-        file: file.clone(),
+    let text = read_file(path)?;
+    load_str(&path.display().to_string(), &text, overrides)
+}
+
+/// The text of a scenario file, unparsed.
+///
+/// # Errors
+/// [`ScenarioError::Read`], naming the file, if it cannot be read.
+pub fn read_file(path: &std::path::Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        file: path.display().to_string(),
         source,
-    })?;
-    load_str(&file, &text, overrides)
+    })
 }
 
 /// As [`load_file`] for text already in memory; `file` names it in messages.

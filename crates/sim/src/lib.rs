@@ -69,12 +69,8 @@ pub fn scenario_source(arg: Option<&str>) -> Result<(String, String), ScenarioEr
     match (builtin, arg) {
         (Some((name, text)), _) => Ok((name, text.to_owned())),
         (None, Some(a)) => {
-            let name = Path::new(a).display().to_string();
-            let text = std::fs::read_to_string(a).map_err(|source| ScenarioError::Read {
-                file: name.clone(),
-                source,
-            })?;
-            Ok((name, text))
+            let path = Path::new(a);
+            Ok((path.display().to_string(), dnmm_scenario::read_file(path)?))
         }
         (None, None) => Err(ScenarioError::Read {
             file: "<built-in paper-orientation>".to_owned(),

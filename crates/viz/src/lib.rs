@@ -10,6 +10,7 @@
 //! where the stream goes (the binary decides: file, viewer, web viewer).
 
 use dnmm_control::ArmMount;
+use dnmm_control::angle::wrap_to_pi;
 use dnmm_engine::{EngineInfo, EngineKind, Pose3, Shape, SinkError, Tick, TickSink};
 use rerun::RecordingStream;
 use rerun::log::LogMsg;
@@ -338,19 +339,13 @@ impl RerunSink {
         let rec = &self.rec;
         let green = [80, 220, 120, 255];
         // 2D views draw y downwards: figures are logged with the vertical axis negated.
-        let top: Vec<[f32; 2]> = self
-            .scene
-            .platform_path_m
-            .iter()
-            .map(|p| [p[0] as f32, -p[1] as f32])
-            .collect();
-        let plane: Vec<[f32; 2]> = self
-            .scene
-            .arm_path_m
-            .iter()
-            .map(|p| [p[0] as f32, -p[1] as f32])
-            .collect();
-        for (fig, line) in [("platform_path", top), ("arm_path", plane)] {
+        let upright = |path: &[[f64; 2]]| -> Vec<[f32; 2]> {
+            path.iter().map(|p| [p[0] as f32, -p[1] as f32]).collect()
+        };
+        for (fig, line) in [
+            ("platform_path", upright(&self.scene.platform_path_m)),
+            ("arm_path", upright(&self.scene.arm_path_m)),
+        ] {
             rec.log_static(
                 format!("{FIGS}/{fig}/desired"),
                 &rerun::LineStrips2D::new([line])
@@ -398,7 +393,7 @@ impl RerunSink {
                 &format!("θ{}", i + 1),
             )?;
         }
-        for name in ["end_effector_mm", "l_mm", "theta_err_deg"] {
+        for name in GAPS {
             style(format!("{PLOTS}/gap/{name}"), NEUTRAL, name)?;
         }
         Ok(())
@@ -423,7 +418,7 @@ impl RerunSink {
         for (i, (p, q)) in phys.joints_rad.iter().zip(&ideal.joints_rad).enumerate() {
             rec.log(
                 format!("{PLOTS}/gap/joints/theta_{}", i + 1),
-                &rerun::Scalars::single(wrap_pi(p - q).to_degrees()),
+                &rerun::Scalars::single(wrap_to_pi(p - q).to_degrees()),
             )?;
         }
         let d = phys
@@ -433,14 +428,12 @@ impl RerunSink {
             .map(|(a, b)| (a - b).powi(2))
             .sum::<f64>()
             .sqrt();
-        for (name, v) in [
-            ("end_effector_mm", 1e3 * d),
-            ("l_mm", 1e3 * (phys.l_m - ideal.l_m)),
-            (
-                "theta_err_deg",
-                wrap_pi(phys.theta_err_rad - ideal.theta_err_rad).to_degrees(),
-            ),
-        ] {
+        let gaps = [
+            1e3 * d,
+            1e3 * (phys.l_m - ideal.l_m),
+            wrap_to_pi(phys.theta_err_rad - ideal.theta_err_rad).to_degrees(),
+        ];
+        for (name, v) in GAPS.iter().zip(gaps) {
             rec.log(format!("{PLOTS}/gap/{name}"), &rerun::Scalars::single(v))?;
         }
         Ok(())
@@ -475,6 +468,9 @@ fn contact_arrows(contacts: &[dnmm_engine::ContactForce]) -> rerun::Arrows3D {
     .with_radii([0.004])
 }
 
+/// The gaps physical − ideal besides the joints' (`PLOTS/gap/<name>`).
+const GAPS: [&str; 3] = ["end_effector_mm", "l_mm", "theta_err_deg"];
+
 /// The inputs, in [`SceneInfo::input_bounds`] order.
 const INPUTS: [&str; 4] = ["u1", "u2", "v", "omega"];
 
@@ -485,16 +481,6 @@ const JOINT_COLORS: [[u8; 4]; 4] = [
     [180, 120, 255, 255],
     [240, 220, 90, 255],
 ];
-
-/// An angle difference in (−π, π].
-fn wrap_pi(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
-}
 
 fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     let [ax, ay, az, aw] = a;
@@ -689,44 +675,51 @@ pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::Recordi
             .with_origin(format!("{FIGS}/{origin}"))
             .into()
     };
-    let figures = Grid::new([
-        figure("Fig 6 · platform path, top view", "platform_path"),
-        series("Fig 7 · l (m)", "platform/l", false),
-        series("Fig 8 · θ̃ (rad)", "platform/theta_err", false),
-        series("Fig 9 · arm x error (m)", "arm/x_err", false),
-        series("Fig 10 · arm z error (m)", "arm/z_err", false),
-        series("Fig 11 · θ̃_m (rad)", "arm/theta_m_err", false),
-        figure("Fig 12 · arm path in its plane (x, z)", "arm_path"),
-        series("Fig 13 · l_m (m)", "arm/l_m", false),
-    ])
-    .with_grid_columns(2)
-    .with_name("Paper figures · ideal blue, physical orange");
-    let gap = Grid::new([
-        series("Joints θ_i, physical − ideal (°)", "gap/joints", true),
-        series("End effector distance (mm)", "gap/end_effector_mm", false),
-        series("Δl (mm)", "gap/l_mm", false),
-        series("Δθ̃ (°)", "gap/theta_err_deg", false),
-    ])
-    .with_grid_columns(2)
-    .with_name("Gap physical − ideal");
-    let inputs = Grid::new([
-        series("u1 (rad/s), bounds grey", "inputs/u1", false),
-        series("u2 (rad/s), bounds grey", "inputs/u2", false),
-        series("v (m/s), bounds grey", "inputs/v", false),
-        series("ω (rad/s), bounds grey", "inputs/omega", false),
-        series("Arm phase (strategy)", "inputs/arm_phase", false),
-        series("det K", "arm/det_k", false),
-    ])
-    .with_grid_columns(2)
-    .with_name("Inputs and limits");
-    let positions = Grid::new([
-        series("Platform x (m)", "platform/x", false),
-        series("Platform y (m)", "platform/y", false),
-        series("End effector x (m)", "arm/ee_x", false),
-        series("End effector z (m)", "arm/ee_z", false),
-    ])
-    .with_grid_columns(2)
-    .with_name("Positions");
+    let grid = |name: &str, views: Vec<ContainerLike>| {
+        Grid::new(views).with_grid_columns(2).with_name(name)
+    };
+    let figures = grid(
+        "Paper figures · ideal blue, physical orange",
+        vec![
+            figure("Fig 6 · platform path, top view", "platform_path"),
+            series("Fig 7 · l (m)", "platform/l", false),
+            series("Fig 8 · θ̃ (rad)", "platform/theta_err", false),
+            series("Fig 9 · arm x error (m)", "arm/x_err", false),
+            series("Fig 10 · arm z error (m)", "arm/z_err", false),
+            series("Fig 11 · θ̃_m (rad)", "arm/theta_m_err", false),
+            figure("Fig 12 · arm path in its plane (x, z)", "arm_path"),
+            series("Fig 13 · l_m (m)", "arm/l_m", false),
+        ],
+    );
+    let gap = grid(
+        "Gap physical − ideal",
+        vec![
+            series("Joints θ_i, physical − ideal (°)", "gap/joints", true),
+            series("End effector distance (mm)", "gap/end_effector_mm", false),
+            series("Δl (mm)", "gap/l_mm", false),
+            series("Δθ̃ (°)", "gap/theta_err_deg", false),
+        ],
+    );
+    let inputs = grid(
+        "Inputs and limits",
+        vec![
+            series("u1 (rad/s), bounds grey", "inputs/u1", false),
+            series("u2 (rad/s), bounds grey", "inputs/u2", false),
+            series("v (m/s), bounds grey", "inputs/v", false),
+            series("ω (rad/s), bounds grey", "inputs/omega", false),
+            series("Arm phase (strategy)", "inputs/arm_phase", false),
+            series("det K", "arm/det_k", false),
+        ],
+    );
+    let positions = grid(
+        "Positions",
+        vec![
+            series("Platform x (m)", "platform/x", false),
+            series("Platform y (m)", "platform/y", false),
+            series("End effector x (m)", "arm/ee_x", false),
+            series("End effector z (m)", "arm/ee_z", false),
+        ],
+    );
     let diagnostics = series(
         "Physical: forces, slip, strokes, ratio errors",
         "diagnostics",

@@ -75,10 +75,17 @@ struct Part {
     header_line: String,
     /// The sweep's fingerprint and number of runs, from its first row (none if it has none).
     sweep: Option<(String, usize)>,
-    /// Per run index, its rows as written (with `\n` line ends), in the part's order.
-    runs: BTreeMap<usize, Vec<String>>,
-    /// Per run index, the engine of each row, or `None` for a failed run's single row.
-    engines: BTreeMap<usize, Vec<Option<String>>>,
+    /// Per run index, its rows in the part's order.
+    runs: BTreeMap<usize, Vec<PartRow>>,
+}
+
+/// One row of a part.
+struct PartRow {
+    /// As written, with a `\n` line end.
+    line: String,
+    engine: String,
+    /// A run that could not start: its one row has no engine.
+    failed: bool,
 }
 
 fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
@@ -103,7 +110,6 @@ fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
         header_line: format!("{}\n", head.raw.trim_end_matches(['\r', '\n'])),
         sweep: None,
         runs: BTreeMap::new(),
-        engines: BTreeMap::new(),
     };
     // Blank lines at the end (an editor's) are not rows.
     let last = recs
@@ -111,7 +117,6 @@ fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
         .rposition(|r| !r.raw.trim().is_empty())
         .unwrap_or(0);
     let mut last_run = None;
-    let mut engines_of_run: Vec<String> = Vec::new();
     for r in &recs[1..=last] {
         let at = |what: String| anyhow!("{name} line {}: {what}", r.line);
         if r.raw.trim().is_empty() {
@@ -149,29 +154,27 @@ fn read_part(path: &Path) -> Result<Part, anyhow::Error> {
             return Err(at(format!("run {run} is outside the sweep's {total} runs")));
         }
         let engine_of = engine.map_or_else(String::new, |e| r.fields[e].clone());
-        if last_run == Some(run) {
-            if engines_of_run.contains(&engine_of) {
+        // A run's rows are adjacent, one per engine.
+        if let Some(rows) = part.runs.get(&run) {
+            if last_run != Some(run) {
+                return Err(at(format!("run {run} is duplicated")));
+            }
+            if rows.iter().any(|row| row.engine == engine_of) {
                 return Err(at(format!(
                     "run {run} is duplicated (engine `{engine_of}`)"
                 )));
             }
-        } else if part.runs.contains_key(&run) {
-            return Err(at(format!("run {run} is duplicated")));
-        } else {
-            engines_of_run.clear();
         }
-        engines_of_run.push(engine_of.clone());
         last_run = Some(run);
-        let failed = status.is_some_and(|s| r.fields[s] == "failed");
-        part.engines
-            .entry(run)
-            .or_default()
-            .push((!failed).then_some(engine_of));
-        let row = r
+        let line = r
             .raw
             .strip_suffix("\r\n")
             .map_or_else(|| r.raw.to_owned(), |l| format!("{l}\n"));
-        part.runs.entry(run).or_default().push(row);
+        part.runs.entry(run).or_default().push(PartRow {
+            line,
+            engine: engine_of,
+            failed: status.is_some_and(|s| r.fields[s] == "failed"),
+        });
     }
     Ok(part)
 }
@@ -259,11 +262,11 @@ fn merged(parts: &[Part]) -> Result<String, anyhow::Error> {
         ));
     }
     // Every run that did not fail has one row per engine of the sweep.
-    let mut engines: Option<(usize, &Vec<Option<String>>)> = None;
+    let mut engines: Option<(usize, Vec<&str>)> = None;
     for (run, p) in &owner {
-        let list = &p.engines[run];
-        if list.iter().any(Option::is_none) {
-            if list.len() != 1 {
+        let rows = &p.runs[run];
+        if rows.iter().any(|r| r.failed) {
+            if rows.len() != 1 {
                 return Err(anyhow!(
                     "{}: run {run} is failed and has other rows",
                     p.path.display()
@@ -271,18 +274,16 @@ fn merged(parts: &[Part]) -> Result<String, anyhow::Error> {
             }
             continue;
         }
-        match engines {
+        let list: Vec<&str> = rows.iter().map(|r| r.engine.as_str()).collect();
+        match &engines {
             None => engines = Some((*run, list)),
-            Some((first_run, want)) if want != list => {
-                let names = |l: &[Option<String>]| -> String {
-                    l.iter().flatten().cloned().collect::<Vec<_>>().join(", ")
-                };
+            Some((first_run, want)) if *want != list => {
                 return Err(anyhow!(
                     "{}: run {run} has rows for [{}] where run {first_run} has [{}]: a row is \
                      missing or extra",
                     p.path.display(),
-                    names(list),
-                    names(want)
+                    list.join(", "),
+                    want.join(", ")
                 ));
             }
             Some(_) => {}
@@ -291,7 +292,7 @@ fn merged(parts: &[Part]) -> Result<String, anyhow::Error> {
     let mut text = first.header_line.clone();
     for (run, p) in owner {
         for row in &p.runs[&run] {
-            text.push_str(row);
+            text.push_str(&row.line);
         }
     }
     Ok(text)
