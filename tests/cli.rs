@@ -18,8 +18,11 @@ fn asset(name: &str) -> PathBuf {
         .join(name)
 }
 
-const HEADER_3: &str =
-    "engine,t,x,y,theta,l,theta_err,s,q1,q2,q3,ee_x,ee_z,l_m,theta_m_err,s_m,u1,u2,v,omega,det_k";
+const HEADER_3: &str = "engine,t,x,y,theta,l,theta_err,s,q1,q2,q3,ee_x,ee_z,ee_x_err,ee_z_err,l_m,theta_m_err,s_m,u1,u2,v,omega,det_k";
+
+/// Indices of `l_m` and `u2` in a row of [`check_csv`] (the `engine` cell left out).
+const L_M: usize = 14;
+const U2: usize = 18;
 
 fn check_csv(path: &Path, rows: usize) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).unwrap();
@@ -28,7 +31,7 @@ fn check_csv(path: &Path, rows: usize) -> Vec<Vec<f64>> {
     let data: Vec<Vec<f64>> = lines
         .map(|line| {
             let cells: Vec<&str> = line.split(',').collect();
-            assert_eq!(cells.len(), 21, "{line}");
+            assert_eq!(cells.len(), 23, "{line}");
             assert_eq!(cells[0], "ideal");
             cells[1..]
                 .iter()
@@ -69,10 +72,10 @@ fn paper_scenarios_write_the_csv_contract() {
     let last = data.last().unwrap();
     assert!((last[0] - 60.0).abs() < 1e-9);
     assert!(
-        last[4].abs() < 5e-3 && last[12].abs() < 1e-6,
+        last[4].abs() < 5e-3 && last[L_M].abs() < 1e-6,
         "l = {}, l_m = {}",
         last[4],
-        last[12]
+        last[L_M]
     );
 
     let csv = dir.path().join("no-orientation.csv");
@@ -119,7 +122,7 @@ fn overrides_reach_every_field() {
     assert!(out.status.success(), "{}", stderr(&out));
     let data = check_csv(&csv, 51);
     assert!(
-        data.iter().all(|r| r[16].abs() <= 1.5 + 1e-12),
+        data.iter().all(|r| r[U2].abs() <= 1.5 + 1e-12),
         "u2 limited"
     );
 }

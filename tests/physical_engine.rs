@@ -144,7 +144,7 @@ fn physical_runs_are_bit_identical_and_write_the_csv_contract() {
     let text = String::from_utf8(a).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(&header[..21], "engine,t,x,y,theta,l,theta_err,s,q1,q2,q3,ee_x,ee_z,l_m,theta_m_err,s_m,u1,u2,v,omega,det_k".split(',').collect::<Vec<_>>().as_slice());
+    assert_eq!(&header[..23], "engine,t,x,y,theta,l,theta_err,s,q1,q2,q3,ee_x,ee_z,ee_x_err,ee_z_err,l_m,theta_m_err,s_m,u1,u2,v,omega,det_k".split(',').collect::<Vec<_>>().as_slice());
     for extra in [
         "roll",
         "pitch",
@@ -164,9 +164,9 @@ fn physical_runs_are_bit_identical_and_write_the_csv_contract() {
     assert_eq!(rows.iter().filter(|r| r[0] == "physical").count(), 1001);
     // The ideal engine has no physical diagnostics: its extra cells are empty.
     let ideal = rows.iter().find(|r| r[0] == "ideal").unwrap();
-    assert!(ideal[21..].iter().all(|c| c.is_empty()));
+    assert!(ideal[23..].iter().all(|c| c.is_empty()));
     let physical = rows.iter().find(|r| r[0] == "physical").unwrap();
-    assert!(physical[21..].iter().all(|c| c.parse::<f64>().is_ok()));
+    assert!(physical[23..].iter().all(|c| c.parse::<f64>().is_ok()));
 }
 
 #[test]

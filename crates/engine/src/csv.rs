@@ -7,9 +7,11 @@ use std::io::Write;
 pub const CSV_BASE_COLUMNS_BEFORE_JOINTS: [&str; 8] =
     ["engine", "t", "x", "y", "theta", "l", "theta_err", "s"];
 /// Columns after `q1..qn`.
-pub const CSV_BASE_COLUMNS_AFTER_JOINTS: [&str; 10] = [
+pub const CSV_BASE_COLUMNS_AFTER_JOINTS: [&str; 12] = [
     "ee_x",
     "ee_z",
+    "ee_x_err",
+    "ee_z_err",
     "l_m",
     "theta_m_err",
     "s_m",
@@ -134,9 +136,12 @@ impl<W: Write> TickSink for CsvSink<W> {
             push_num(line, *q);
         }
         let c = &o.command;
+        let foot = o.arm.frame.point_m;
         for v in [
             o.ee_m.x,
             o.ee_m.y,
+            o.ee_m.x - foot.x,
+            o.ee_m.y - foot.y,
             o.arm.l_m,
             o.arm.theta_err_rad,
             o.arm.s_m,

@@ -440,8 +440,9 @@ impl RerunSink {
     }
 }
 
-/// Length of a contact force's arrow per newton (m/N): 1 cm per 50 N.
-pub const ARROW_M_PER_N: f64 = 2e-4;
+/// Length of a contact force's arrow per newton (m/N): 1 cm per 25 N, so a drive wheel's load
+/// (about 300 N) and a gear contact's (0.4–1.1 kN) read at the follow camera's distance.
+pub const ARROW_M_PER_N: f64 = 4e-4;
 
 /// Colour of a contact by its slip speed: green at rest, yellow at 1 cm/s, red from 10 cm/s
 /// (a logarithmic scale from 1 mm/s).
@@ -455,17 +456,18 @@ fn slip_color(slip_m_s: f64) -> [u8; 4] {
     [(255.0 * r) as u8, (220.0 * g) as u8, 40, 255]
 }
 
-/// The contact forces as arrows from each patch centre, in the order of the engine's `*_force`
-/// diagnostics (a contact that does not touch is an arrow of length zero).
+/// The contact forces as arrows whose tips are the patch centres, in the order of the engine's
+/// `*_force` diagnostics (a contact that does not touch is an arrow of length zero). The tip is
+/// where the force acts, so the arrow lies outside the part it pushes and is not hidden in it.
 fn contact_arrows(contacts: &[dnmm_engine::ContactForce]) -> rerun::Arrows3D {
-    rerun::Arrows3D::from_vectors(
-        contacts
-            .iter()
-            .map(|c| f3(c.force_n.map(|f| f * ARROW_M_PER_N))),
-    )
-    .with_origins(contacts.iter().map(|c| f3(c.point_m)))
-    .with_colors(contacts.iter().map(|c| slip_color(c.slip_m_s)))
-    .with_radii([0.004])
+    let vector = |c: &dnmm_engine::ContactForce| c.force_n.map(|f| f * ARROW_M_PER_N);
+    rerun::Arrows3D::from_vectors(contacts.iter().map(|c| f3(vector(c))))
+        .with_origins(contacts.iter().map(|c| {
+            let v = vector(c);
+            f3([0, 1, 2].map(|k| c.point_m[k] - v[k]))
+        }))
+        .with_colors(contacts.iter().map(|c| slip_color(c.slip_m_s)))
+        .with_radii([0.006])
 }
 
 /// The gaps physical − ideal besides the joints' (`PLOTS/gap/<name>`).
@@ -734,7 +736,7 @@ pub fn send_layout(rec: &RecordingStream, follow_engine: &str) -> rerun::Recordi
     ]);
     let follow: ContainerLike = Spatial3DView::new(format!(
         "Robot, following the {follow_engine} arm (ideal twin translucent; contact forces \
-         1 cm per 50 N, green no slip, red ≥ 10 cm/s)"
+         1 cm per 25 N, green no slip, red ≥ 10 cm/s)"
     ))
     .with_origin(WORLD)
     .into();
