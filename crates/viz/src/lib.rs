@@ -103,16 +103,88 @@ const NEUTRAL: [u8; 4] = [200, 200, 200, 255];
 /// The timeline: simulation seconds.
 pub const TIMELINE: &str = "sim_time";
 
-/// Streams ticks to a Rerun recording.
+/// Streams ticks to a Rerun recording. The logging runs on a thread of its own, so that the
+/// simulation hands over one copy per logged tick instead of waking Rerun's batcher for every
+/// entity it logs.
 pub struct RerunSink {
+    rec: RecordingStream,
+    log_every: u64,
+    /// Until [`TickSink::begin`] moves it to the logging thread.
+    logger: Option<Logger>,
+    worker: Option<Worker>,
+    live: bool,
+    lost: Option<String>,
+}
+
+/// The logging thread and its queue. The ticks cross in batches, since waking a thread costs
+/// about as much as logging a tick; the queue is bounded, so a simulation faster than the
+/// logger waits for it instead of filling the memory.
+struct Worker {
+    queue: std::sync::mpsc::SyncSender<Vec<OwnedTick>>,
+    batch: Vec<OwnedTick>,
+    thread: std::thread::JoinHandle<Result<(), SinkError>>,
+}
+
+/// Logged ticks per batch: a quarter of a second of a run at the default `log_every` and
+/// control period, a fraction of that in the viewer's wall time.
+const BATCH_TICKS: usize = 25;
+/// Batches in flight between the simulation and the logging thread.
+const QUEUE_BATCHES: usize = 16;
+
+/// What the logging thread keeps between ticks.
+struct Logger {
     rec: RecordingStream,
     scene: SceneInfo,
     engines: Vec<EngineInfo>,
     trails: Vec<Trails>,
     /// The last logged tick of an engine, waiting for its twin's (gap view).
     pending: Option<Snapshot>,
-    live: bool,
-    lost: Option<String>,
+}
+
+/// A [`Tick`] with its data owned, to cross to the logging thread.
+struct OwnedTick {
+    engine: String,
+    kind: EngineKind,
+    engine_index: usize,
+    index: u64,
+    t_s: f64,
+    sensors: dnmm_control::Sensors,
+    output: dnmm_control::ControlOutput,
+    diagnostics: Vec<f64>,
+    poses: Vec<Pose3>,
+    contacts: Vec<dnmm_engine::ContactForce>,
+}
+
+impl OwnedTick {
+    fn new(tick: &Tick<'_>) -> Self {
+        Self {
+            engine: tick.engine.to_owned(),
+            kind: tick.kind,
+            engine_index: tick.engine_index,
+            index: tick.index,
+            t_s: tick.t_s,
+            sensors: tick.sensors.clone(),
+            output: *tick.output,
+            diagnostics: tick.diagnostics.to_vec(),
+            poses: tick.poses.to_vec(),
+            contacts: tick.contacts.to_vec(),
+        }
+    }
+
+    fn tick(&self) -> Tick<'_> {
+        Tick {
+            engine: &self.engine,
+            kind: self.kind,
+            engine_index: self.engine_index,
+            index: self.index,
+            t_s: self.t_s,
+            sensors: &self.sensors,
+            output: &self.output,
+            diagnostics: &self.diagnostics,
+            poses: &self.poses,
+            contacts: &self.contacts,
+        }
+    }
 }
 
 /// One engine's tracks: the platform point and the end effector in the world (3D), and the
@@ -148,11 +220,16 @@ impl RerunSink {
     #[must_use]
     pub fn new(rec: RecordingStream, scene: SceneInfo) -> Self {
         Self {
+            log_every: scene.log_every.max(1),
+            logger: Some(Logger {
+                rec: rec.clone(),
+                scene,
+                engines: Vec::new(),
+                trails: Vec::new(),
+                pending: None,
+            }),
             rec,
-            scene,
-            engines: Vec::new(),
-            trails: Vec::new(),
-            pending: None,
+            worker: None,
             live: false,
             lost: None,
         }
@@ -178,6 +255,24 @@ impl RerunSink {
         &self.rec
     }
 
+    /// Waits for the logging thread to log every tick handed to it; its error, if it stopped.
+    fn join(&mut self) -> Result<(), SinkError> {
+        let Some(worker) = self.worker.take() else {
+            return Ok(());
+        };
+        if !worker.batch.is_empty() {
+            // A logging thread that stopped has its error below.
+            let _ = worker.queue.send(worker.batch);
+        }
+        drop(worker.queue);
+        worker
+            .thread
+            .join()
+            .unwrap_or_else(|_| Err(io("logging a tick", "the logging thread panicked")))
+    }
+}
+
+impl Logger {
     fn world_from_k0(&self, pose: &dnmm_control::PlatformPose) -> ([f32; 3], rerun::Quaternion) {
         // K_0 axes in the world: x = heading, y = up, z = heading × up (right).
         let (s, c) = pose.theta_rad.sin_cos();
@@ -332,7 +427,7 @@ impl RerunSink {
     }
 }
 
-impl RerunSink {
+impl Logger {
     /// The desired paths of figures 6 and 12, and each time series' colour and name, so that
     /// every view shows an engine in the same colour and no view needs a legend.
     fn log_figure_styles(&self) -> rerun::RecordingStreamResult<()> {
@@ -495,21 +590,15 @@ fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     ]
 }
 
-impl TickSink for RerunSink {
+impl Logger {
     fn begin(&mut self, engines: &[EngineInfo]) -> Result<(), SinkError> {
         self.engines = engines.to_vec();
         self.trails = vec![Trails::default(); engines.len()];
         self.log_static_scene()
     }
 
-    fn wants_poses(&self) -> bool {
-        true
-    }
-
+    /// Logs one tick that the sink kept (one in [`SceneInfo::log_every`]).
     fn record(&mut self, tick: &Tick<'_>) -> Result<(), SinkError> {
-        if !tick.index.is_multiple_of(self.scene.log_every.max(1)) {
-            return Ok(());
-        }
         let err = |e| io("logging a tick", e);
         let rec = &self.rec;
         rec.set_duration_secs(TIMELINE, tick.t_s);
@@ -615,9 +704,69 @@ impl TickSink for RerunSink {
         .map_err(err)?;
         Ok(())
     }
+}
+
+impl TickSink for RerunSink {
+    fn begin(&mut self, engines: &[EngineInfo]) -> Result<(), SinkError> {
+        self.join()?;
+        let Some(mut logger) = self.logger.take() else {
+            return Err(io("starting the recording", "the sink has already run"));
+        };
+        logger.begin(engines)?;
+        let (queue, batches) = std::sync::mpsc::sync_channel::<Vec<OwnedTick>>(QUEUE_BATCHES);
+        let thread = std::thread::Builder::new()
+            .name("dnmm-viewer-log".into())
+            .spawn(move || {
+                for batch in batches {
+                    for tick in &batch {
+                        logger.record(&tick.tick())?;
+                    }
+                }
+                Ok(())
+            })
+            .map_err(|e| io("starting the logging thread", e))?;
+        self.worker = Some(Worker {
+            queue,
+            batch: Vec::with_capacity(BATCH_TICKS),
+            thread,
+        });
+        Ok(())
+    }
+
+    fn wants_poses(&self) -> bool {
+        true
+    }
+
+    fn record(&mut self, tick: &Tick<'_>) -> Result<(), SinkError> {
+        if !tick.index.is_multiple_of(self.log_every) {
+            return Ok(());
+        }
+        let Some(worker) = &mut self.worker else {
+            return Err(io("logging a tick", "the recording has not begun"));
+        };
+        worker.batch.push(OwnedTick::new(tick));
+        if worker.batch.len() < BATCH_TICKS {
+            return Ok(());
+        }
+        let batch = std::mem::replace(&mut worker.batch, Vec::with_capacity(BATCH_TICKS));
+        if worker.queue.send(batch).is_err() {
+            // The logging thread stopped: its error says why.
+            self.join()?;
+            return Err(io("logging a tick", "the logging thread stopped"));
+        }
+        Ok(())
+    }
 
     fn finish(&mut self) -> Result<(), SinkError> {
-        match self.rec.flush_blocking() {
+        let logged = self.join();
+        let flushed = self.rec.flush_blocking();
+        if let Err(e) = logged {
+            if !self.live {
+                return Err(e);
+            }
+            self.lost = Some(e.to_string());
+        }
+        match flushed {
             Ok(()) => Ok(()),
             // A viewer that was closed is the user's choice, not a failed run.
             Err(e) if self.live => {
