@@ -162,6 +162,16 @@ def check_series(name: str, img: np.ndarray, data: dict[str, np.ndarray]) -> lis
                 f"{name}: the {engine} curve spans {span_px} rows where the CSV gives it "
                 f"{expected_px:.0f} (flat)"
             )
+    # Both curves together, wherever they lie: they must cross the plot and span the CSV's range.
+    both = colour_mask(img, ENGINE_RGB["ideal"]) | colour_mask(img, ENGINE_RGB["physical"])
+    rows = np.nonzero(both.any(axis=1))[0]
+    cols = int(both.any(axis=0).sum())
+    span_px = int(rows.max() - rows.min() + 1) if rows.size else 0
+    expected_px = (hi - lo) * px_per_unit
+    if cols < 0.3 * w:
+        problems.append(f"{name}: the curves cross {cols} of the plot's {w} columns")
+    elif expected_px > 8 and span_px < 0.5 * expected_px - 3:
+        problems.append(f"{name}: the curves span {span_px} rows where the CSV gives {expected_px:.0f} (flat)")
     say(f"  {name}: {'; '.join(notes)}")
     return problems
 
@@ -271,19 +281,39 @@ def selftest(table) -> None:
         "physical flat": (draw_series(data, flatten="physical"), False),
         "no ideal curve": (draw_series(data, leave_out="ideal"), False),
     }
+    # Where the engines agree, each hides the other: the curves together must still be there.
+    same = {e: data["physical"] for e in data}
+    agreeing = {"ideal": same["ideal"], "physical": same["physical"]}
+    cases["of agreeing engines"] = (draw_series(agreeing), True)
+    cases["of agreeing engines, flat"] = (draw_series(agreeing, flatten="physical", leave_out="ideal"), False)
+    cases["of agreeing engines, with its grid but no data"] = (grid_only(), False)
     global QUIET
     for case, (img, should_pass) in cases.items():
         QUIET = True
-        problems = view_problems({"v": img}, views, table)
+        agree = "agreeing" in case
+        problems = view_problems({"v": img}, views, {e: {**t, "l": data["physical"]} for e, t in table.items()} if agree else table)
         QUIET = False
         if bool(problems) == should_pass:
             fail(f"self-test: a plot {case} {'fails' if should_pass else 'passes'}: {problems}")
-    print("self-test: the check passes a plot drawn from the CSV, fails empty, flat and one-engine plots")
+    # A path figure with the desired path and no tracks.
+    from PIL import ImageDraw
+
+    img = Image.new("RGB", (282, 130))
+    ImageDraw.Draw(img).line([(0, 129), (281, 0)], fill=DESIRED_RGB, width=2)
+    path_views = {"p": ("Fig 6 self-test", "/figs/platform_path")}
+    QUIET = True
+    problems = view_problems({"p": np.asarray(img)}, path_views, table)
+    QUIET = False
+    if not problems:
+        fail("self-test: a path figure without tracks passes")
+    print("self-test: the check passes plots drawn from the CSV and fails empty, flat and one-engine plots and a path figure without tracks")
 
 
-def wait_for_port(port: int, timeout_s: float) -> None:
+def wait_for_port(port: int, timeout_s: float, process: subprocess.Popen, log: Path) -> None:
     deadline = time.time() + timeout_s
     while time.time() < deadline:
+        if process.poll() is not None:
+            fail(f"the viewer exited with {process.returncode}:\n{log.read_text()[-2000:]}")
         with socket.socket() as s:
             if s.connect_ex(("127.0.0.1", port)) == 0:
                 return
@@ -292,13 +322,16 @@ def wait_for_port(port: int, timeout_s: float) -> None:
 
 
 def settled(shoot, interval_s: float, timeout_s: float) -> np.ndarray:
-    """Shoots until two shots `interval_s` apart agree (the data has arrived); returns the last."""
+    """Shoots until three shots `interval_s` apart agree and show more than a blank window (the
+    data has arrived); returns the last."""
     deadline = time.time() + timeout_s
-    last = shoot()
+    last, equal = shoot(), 0
     while time.time() < deadline:
         time.sleep(interval_s)
         now = shoot()
-        if now.shape == last.shape and np.array_equal(now, last):
+        blank = len(np.unique(now[::4, ::4].reshape(-1, 3), axis=0)) < 50
+        equal = equal + 1 if not blank and now.shape == last.shape and np.array_equal(now, last) else 0
+        if equal == 2:
             return now
         last = now
     fail(f"the viewer still changes after {timeout_s:.0f} s")
@@ -334,14 +367,15 @@ def native(rrd: Path, table, out: Path) -> None:
 
     views = figure_views(rrd)
     port = free_port()
+    log = open(out / "native-viewer.log", "w")
     viewer = subprocess.Popen(
         ["rerun", str(rrd), "--headless", "--port", str(port), "--window-size", "x".join(map(str, WINDOW))],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        stdout=log,
+        stderr=subprocess.STDOUT,
         start_new_session=True,
     )
     try:
-        wait_for_port(port, 120)
+        wait_for_port(port, 120, viewer, out / "native-viewer.log")
         client = ViewerClient.connect(f"rerun+http://127.0.0.1:{port}/proxy")
 
         def shot(path: Path, view: str | None = None) -> np.ndarray:
@@ -350,9 +384,20 @@ def native(rrd: Path, table, out: Path) -> None:
             path = path.resolve()
             path.unlink(missing_ok=True)
             done = threading.Event()
-            threading.Thread(target=lambda: (client.save_screenshot(str(path), view), done.set()), daemon=True).start()
+            error: list[Exception] = []
+
+            def request() -> None:
+                try:
+                    client.save_screenshot(str(path), view)
+                except Exception as e:  # noqa: BLE001 - reported below
+                    error.append(e)
+                done.set()
+
+            threading.Thread(target=request, daemon=True).start()
             deadline = time.time() + 60
             while time.time() < deadline:
+                if error:
+                    fail(f"the viewer refused a screenshot of view {view}: {error[0]}")
                 if done.is_set() and path.exists():
                     try:
                         return load_rgb(path)
@@ -365,13 +410,19 @@ def native(rrd: Path, table, out: Path) -> None:
         full = settled(lambda: shot(out / "native.png"), 2.0, 180)
         images = {vid: shot(out / f"native-{file_name(origin)}.png", vid) for vid, (_, origin) in views.items()}
     finally:
+        # The pip launcher forks the viewer binary: stop the whole group.
         os.killpg(viewer.pid, signal.SIGTERM)
-        viewer.wait()
+        try:
+            viewer.wait(10)
+        except subprocess.TimeoutExpired:
+            os.killpg(viewer.pid, signal.SIGKILL)
+            viewer.wait()
+        log.close()
     rects = {}
     for vid, img in images.items():
         top, left = locate(img, full)
         rects[views[vid][1]] = [top, left, img.shape[0], img.shape[1]]
-    (out / "rects.json").write_text(json.dumps(rects, indent=1))
+    (out / "rects.json").write_text(json.dumps({"window": list(WINDOW), "views": rects}, indent=1))
     print(f"native viewer ({WINDOW[0]}x{WINDOW[1]}): {len(views) - 1} figure views and the robot's")
     check_views(images, views, table)
 
@@ -380,7 +431,10 @@ def web(url: str, rrd: Path, table, out: Path) -> None:
     from playwright.sync_api import sync_playwright
 
     views = figure_views(rrd)
-    rects = json.loads((out / "rects.json").read_text())
+    layout = json.loads((out / "rects.json").read_text())
+    if tuple(layout["window"]) != WINDOW:
+        fail(f"the native views were measured at {layout['window']}, the web check runs at {list(WINDOW)}")
+    rects = layout["views"]
     with sync_playwright() as p:
         browser = p.chromium.launch(
             executable_path="/usr/bin/chromium",
@@ -414,7 +468,36 @@ def web(url: str, rrd: Path, table, out: Path) -> None:
         top, left, h, w = rects[origin]
         images[vid] = full[top : top + h, left : left + w]
         Image.fromarray(images[vid]).save(out / f"web-{file_name(origin)}.png")
+    same_as_native(images, views, out)
     check_views(images, views, table)
+
+
+def same_as_native(images: dict[str, np.ndarray], views: dict[str, tuple[str, str]], out: Path) -> None:
+    """Each web view must draw the engines' curves where the native view draws them (the themes
+    differ, the hues do not): else the page shows another layout, or no recording."""
+    problems = []
+    for vid, (name, origin) in views.items():
+        if origin == ROBOT_VIEW[1]:
+            # The translucent twin takes the theme's background colour: compared by the check.
+            continue
+        native_img = load_rgb(out / f"native-{file_name(origin)}.png")
+        scores = []
+        for rgb in ENGINE_RGB.values():
+            a, b = colour_mask(native_img, rgb), colour_mask(images[vid], rgb)
+            if a.sum() < 20:
+                continue
+            # Within 3 px: antialiasing and line widths differ between the two renderers.
+            near = np.zeros_like(b)
+            for dy in range(-3, 4):
+                for dx in range(-3, 4):
+                    near |= np.roll(np.roll(b, dy, axis=0), dx, axis=1)
+            scores.append(float((a & near).sum() / a.sum()))
+        score = min(scores) if scores else 1.0
+        say(f"  {name}: {100 * score:.0f} % of the native view's curves drawn in the web view")
+        if score < 0.6:
+            problems.append(f"{name}: the web view draws {100 * score:.0f} % of what the native one does")
+    if problems:
+        fail("the web viewer shows another picture:\n  " + "\n  ".join(problems))
 
 
 def free_port() -> int:

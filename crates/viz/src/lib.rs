@@ -758,14 +758,11 @@ impl TickSink for RerunSink {
     }
 
     fn finish(&mut self) -> Result<(), SinkError> {
+        // The logging thread's errors are the sink's own, live or not; only a viewer that went
+        // away (seen at the flush) is not.
         let logged = self.join();
         let flushed = self.rec.flush_blocking();
-        if let Err(e) = logged {
-            if !self.live {
-                return Err(e);
-            }
-            self.lost = Some(e.to_string());
-        }
+        logged?;
         match flushed {
             Ok(()) => Ok(()),
             // A viewer that was closed is the user's choice, not a failed run.
