@@ -270,43 +270,47 @@ def grid_only() -> np.ndarray:
 
 
 def selftest(table) -> None:
-    """The check must pass a plot drawn from the CSV and fail an empty, a flat and a one-engine
-    plot of the same data: else it could not catch a broken view."""
+    """The check must pass plots drawn from the CSV and fail an empty, a flat and a one-engine
+    plot of the same data and a path figure without tracks: else it could not catch a broken
+    view."""
+    from PIL import ImageDraw
+
     data = {e: t["l"] for e, t in table.items()}
-    views = {"v": ("Fig 7 self-test", "/plots/platform/l")}
-    cases = {
-        "drawn from the CSV": (draw_series(data), True),
-        "empty": (np.zeros((130, 282, 3), dtype=np.uint8), False),
-        "with its grid but no data": (grid_only(), False),
-        "physical flat": (draw_series(data, flatten="physical"), False),
-        "no ideal curve": (draw_series(data, leave_out="ideal"), False),
-    }
     # Where the engines agree, each hides the other: the curves together must still be there.
-    same = {e: data["physical"] for e in data}
-    agreeing = {"ideal": same["ideal"], "physical": same["physical"]}
-    cases["of agreeing engines"] = (draw_series(agreeing), True)
-    cases["of agreeing engines, flat"] = (draw_series(agreeing, flatten="physical", leave_out="ideal"), False)
-    cases["of agreeing engines, with its grid but no data"] = (grid_only(), False)
+    agreeing = {e: data["physical"] for e in data}
+    agreeing_table = {e: {**t, "l": agreeing[e]} for e, t in table.items()}
+    no_tracks = Image.new("RGB", (282, 130))
+    ImageDraw.Draw(no_tracks).line([(0, 129), (281, 0)], fill=DESIRED_RGB, width=2)
+    fig7 = ("Fig 7 self-test", "/plots/platform/l")
+    fig6 = ("Fig 6 self-test", "/figs/platform_path")
+    # case: (image, view, CSV, whether it passes)
+    cases = {
+        "drawn from the CSV": (draw_series(data), fig7, table, True),
+        "empty": (np.zeros((130, 282, 3), dtype=np.uint8), fig7, table, False),
+        "with its grid but no data": (grid_only(), fig7, table, False),
+        "physical flat": (draw_series(data, flatten="physical"), fig7, table, False),
+        "no ideal curve": (draw_series(data, leave_out="ideal"), fig7, table, False),
+        "of agreeing engines": (draw_series(agreeing), fig7, agreeing_table, True),
+        "of agreeing engines, flat": (
+            draw_series(agreeing, flatten="physical", leave_out="ideal"),
+            fig7,
+            agreeing_table,
+            False,
+        ),
+        "of agreeing engines, with its grid but no data": (grid_only(), fig7, agreeing_table, False),
+        "of a path without tracks": (np.asarray(no_tracks), fig6, table, False),
+    }
     global QUIET
-    for case, (img, should_pass) in cases.items():
+    for case, (img, view, csv_table, should_pass) in cases.items():
         QUIET = True
-        agree = "agreeing" in case
-        problems = view_problems({"v": img}, views, {e: {**t, "l": data["physical"]} for e, t in table.items()} if agree else table)
+        problems = view_problems({"v": img}, {"v": view}, csv_table)
         QUIET = False
         if bool(problems) == should_pass:
             fail(f"self-test: a plot {case} {'fails' if should_pass else 'passes'}: {problems}")
-    # A path figure with the desired path and no tracks.
-    from PIL import ImageDraw
-
-    img = Image.new("RGB", (282, 130))
-    ImageDraw.Draw(img).line([(0, 129), (281, 0)], fill=DESIRED_RGB, width=2)
-    path_views = {"p": ("Fig 6 self-test", "/figs/platform_path")}
-    QUIET = True
-    problems = view_problems({"p": np.asarray(img)}, path_views, table)
-    QUIET = False
-    if not problems:
-        fail("self-test: a path figure without tracks passes")
-    print("self-test: the check passes plots drawn from the CSV and fails empty, flat and one-engine plots and a path figure without tracks")
+    print(
+        "self-test: the check passes plots drawn from the CSV and fails empty, flat and "
+        "one-engine plots and a path figure without tracks"
+    )
 
 
 def wait_for_port(port: int, timeout_s: float, process: subprocess.Popen, log: Path) -> None:

@@ -47,7 +47,7 @@ impl TickSink for Collect {
             return Ok(());
         }
         let (o, s) = (tick.output, tick.sensors);
-        let foot = o.arm.frame.point_m;
+        let ee_err = o.ee_error_m();
         if let Some(v) = self.samples.get_mut(tick.engine_index) {
             v.push(Sample {
                 t: tick.t_s,
@@ -55,8 +55,8 @@ impl TickSink for Collect {
                 y: s.platform.y_m,
                 l: o.platform.l_m,
                 theta_err: o.platform.theta_err_rad,
-                ex: o.ee_m.x - foot.x,
-                ez: o.ee_m.y - foot.y,
+                ex: ee_err.x,
+                ez: ee_err.y,
                 theta_m_err: o.arm.theta_err_rad,
                 l_m: o.arm.l_m,
                 ee_x: o.ee_m.x,

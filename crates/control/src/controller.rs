@@ -79,6 +79,13 @@ pub struct ControlOutput {
 }
 
 impl ControlOutput {
+    /// The end effector minus its foot point on Π(s), (x, z) in the arm base frame (m): the
+    /// paper's figures 9 and 10.
+    #[must_use]
+    pub fn ee_error_m(&self) -> Vector2<f64> {
+        self.ee_m - self.arm.frame.point_m
+    }
+
     /// Whether either subsystem left the region where its Frenet projection is unique.
     #[must_use]
     pub fn left_frenet_region(&self) -> bool {

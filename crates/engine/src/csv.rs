@@ -136,12 +136,12 @@ impl<W: Write> TickSink for CsvSink<W> {
             push_num(line, *q);
         }
         let c = &o.command;
-        let foot = o.arm.frame.point_m;
+        let ee_err = o.ee_error_m();
         for v in [
             o.ee_m.x,
             o.ee_m.y,
-            o.ee_m.x - foot.x,
-            o.ee_m.y - foot.y,
+            ee_err.x,
+            ee_err.y,
             o.arm.l_m,
             o.arm.theta_err_rad,
             o.arm.s_m,

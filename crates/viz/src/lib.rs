@@ -65,14 +65,14 @@ const SERIES: [(&str, &str); 16] = [
 /// The values of [`SERIES`] at one tick.
 fn series_values(tick: &Tick<'_>) -> [f64; 16] {
     let (o, s) = (tick.output, tick.sensors);
-    let foot = o.arm.frame.point_m;
+    let ee_err = o.ee_error_m();
     [
         s.platform.x_m,
         s.platform.y_m,
         o.platform.l_m,
         o.platform.theta_err_rad,
-        o.ee_m.x - foot.x,
-        o.ee_m.y - foot.y,
+        ee_err.x,
+        ee_err.y,
         o.arm.theta_err_rad,
         o.arm.l_m,
         o.ee_m.x,
