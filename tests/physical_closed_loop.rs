@@ -191,6 +191,17 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
          largest drive-wheel slip after 0.1 s (where |v| > 0.1 m/s): {:.2} % of v",
         100.0 * slip
     );
+    // The casters bear load at rest in every pose (physical_support.rs); the arm's fastest
+    // swings may lift one for a moment, which is reported.
+    for caster in ["caster_front_force", "caster_rear_force"] {
+        let c = physical.col(caster);
+        let lifted_ms = c[100..].iter().filter(|f| **f <= 0.0).count();
+        eprintln!(
+            "{scenario}, physical: {caster} least {:.0} N, most {:.0} N after 0.1 s; off the floor {lifted_ms} ms",
+            c[100..].iter().fold(f64::INFINITY, |m, f| m.min(*f)),
+            max_abs(&c[100..])
+        );
+    }
     let tilt = max_abs(&physical.col("roll")).max(max_abs(&physical.col("pitch")));
     eprintln!(
         "{scenario}, physical: largest roll or pitch {:.2}°",

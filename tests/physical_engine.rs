@@ -150,6 +150,7 @@ fn physical_runs_are_bit_identical_and_write_the_csv_contract() {
         "pitch",
         "lateral_slip",
         "wheel_left_force",
+        "caster_rear_force",
         "gear_1_ball_input_wheel_force",
         "gear1_ratio_error",
     ] {

@@ -145,9 +145,11 @@ impl Default for PlatformSpec {
             tyre_width_m: 0.05,
             tyre_thickness_m: 0.02,
             wheel_friction: 0.8,
-            // 6 mm of static deflection; the casters keep the rest of the 80 kg robot.
+            // 4 mm of static deflection. The drive wheels carry half of the 80 kg robot and the
+            // casters the other half, so that the arm's moment about the axle, stretched out
+            // level, leaves both casters loaded (`dnmm inspect` prints the range).
             wheel_spring_n_m: 50_000.0,
-            wheel_preload_n: 300.0,
+            wheel_preload_n: 200.0,
             caster_radius_m: 0.04,
             caster_offset_m: 0.4,
             caster_friction: 0.5,

@@ -134,6 +134,12 @@ impl PhysicalEngine {
                 DiagnosticKind::Slip,
             ));
         }
+        for end in ["front", "rear"] {
+            diagnostic_columns.push(Diagnostic::new(
+                format!("caster_{end}_force"),
+                DiagnosticKind::Force,
+            ));
+        }
         for c in &arm.contacts {
             let name = column_stem(&c.name);
             diagnostic_columns.push(Diagnostic::new(
@@ -584,6 +590,7 @@ impl Engine for PhysicalEngine {
             .platform
             .wheel_contacts(&self.world)
             .into_iter()
+            .chain(self.platform.caster_contacts(&self.world))
             .chain(self.arm.contact_readings(&self.world));
         let [ox, oy] = self.origin_m;
         out.extend(readings.map(|c| ContactForce {
@@ -599,6 +606,9 @@ impl Engine for PhysicalEngine {
         out.extend([roll, pitch, self.platform.lateral_speed_m_s(&self.world)]);
         for c in self.platform.wheel_contacts(&self.world) {
             out.extend([c.normal_force_n, c.slip_m_s]);
+        }
+        for c in self.platform.caster_contacts(&self.world) {
+            out.push(c.normal_force_n);
         }
         for c in self.arm.contact_readings(&self.world) {
             out.extend([c.normal_force_n, c.slip_m_s]);

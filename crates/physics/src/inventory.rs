@@ -130,6 +130,8 @@ pub struct Inventory {
     pub speed_cap_m_s: f64,
     /// Bodies that Rapier's spin cap still applies to (none: the guard bounds spin).
     pub spin_capped_bodies: Vec<String>,
+    /// The static loads of the wheels and casters over a turn of joint 1.
+    pub support: crate::support::SupportEnvelope,
 }
 
 impl PhysicalEngine {
@@ -293,6 +295,7 @@ impl PhysicalEngine {
                 })
                 .map(|(_, name)| name)
                 .collect(),
+            support: self.support_envelope(),
         }
     }
 }

@@ -304,6 +304,13 @@ impl Platform {
             .map(|c| contact_reading(world, c, self.ground_collider))
     }
 
+    /// Contacts of the front and rear casters with the ground.
+    #[must_use]
+    pub fn caster_contacts(&self, world: &PhysicsWorld) -> [ContactReading; 2] {
+        self.caster_colliders
+            .map(|c| contact_reading(world, c, self.ground_collider))
+    }
+
     /// Position of a point of the chassis frame in Rapier's frame (m). The physical engine moves
     /// Rapier's origin with the robot: add [`crate::engine::PhysicalEngine::origin_m`] for the
     /// world position.

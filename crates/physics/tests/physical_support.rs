@@ -1,0 +1,88 @@
+//! How the platform carries the robot: the static support model (`dnmm inspect`'s support
+//! line) against the caster loads Rapier measures with the arm in several poses of joint 1.
+//!
+//! The drive wheels hang on springs and carry their preload; the casters carry the rest and
+//! the arm's moment about the axle. The default robot keeps both casters loaded in every pose
+//! (a caster that lifts lets the chassis rock on three points as the arm swings, and the rock
+//! unloads a drive wheel); a heavier wheel preload lifts one, and the model says so where the
+//! scene shows it.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use dnmm_control::PlatformPose;
+use dnmm_mechanism::{Mount, PhysicalSpec, Robot};
+use dnmm_physics::engine::PhysicalEngine;
+
+const JOINTS_23_RAD: [f64; 2] = [0.6732, -1.047];
+
+fn engine(wheel_preload_n: f64, q1_rad: f64) -> PhysicalEngine {
+    let mut spec = PhysicalSpec::default();
+    spec.platform.wheel_preload_n = wheel_preload_n;
+    // The built-in scenarios' mount: on the mast, clear of the chassis and the floor.
+    let mount = Mount {
+        forward_m: 0.0,
+        height_m: 1.7,
+    };
+    let robot = Robot::new(spec, vec![0.65, 0.65, 0.2], mount).unwrap();
+    let q = [q1_rad, JOINTS_23_RAD[0], JOINTS_23_RAD[1]];
+    PhysicalEngine::new(robot, PlatformPose::default(), &q).unwrap()
+}
+
+fn measured_casters_n(e: &PhysicalEngine) -> [f64; 2] {
+    e.platform
+        .caster_contacts(&e.world)
+        .map(|c| c.normal_force_n)
+}
+
+#[test]
+fn the_default_platform_keeps_both_casters_loaded_in_every_pose_as_the_model_predicts() {
+    let default_n = PhysicalSpec::default().platform.wheel_preload_n;
+    let model = engine(default_n, 0.0).support_model();
+    let envelope = model.envelope();
+    eprintln!(
+        "default ({default_n} N preload): each wheel {:.0} N; front caster {:.0} to {:.0} N, rear {:.0} to {:.0} N",
+        envelope.wheel_n,
+        envelope.caster_n[0][0],
+        envelope.caster_n[0][1],
+        envelope.caster_n[1][0],
+        envelope.caster_n[1][1]
+    );
+    assert!(
+        envelope.least_caster_n() > 0.0,
+        "a caster lifts: {envelope:?}"
+    );
+    let weight_share_n = 0.5 * (envelope.caster_n[0][0] + envelope.caster_n[0][1]);
+    for k in -3..=4 {
+        let q1 = std::f64::consts::FRAC_PI_4 * f64::from(k);
+        let measured = measured_casters_n(&engine(default_n, q1));
+        let predicted = model.caster_loads_n(q1);
+        eprintln!(
+            "joint 1 at {:+.2} rad: casters measured {:.1} / {:.1} N, predicted {:.1} / {:.1} N",
+            q1, measured[0], measured[1], predicted[0], predicted[1]
+        );
+        for i in 0..2 {
+            // The model holds the chassis level; the suspension's 6 mm static deflection and
+            // the contacts' depth tilt it by a fraction of a degree.
+            assert!(
+                (measured[i] - predicted[i]).abs() < 0.05 * weight_share_n,
+                "joint 1 at {q1}: caster {i} measured {} N, predicted {} N",
+                measured[i],
+                predicted[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_heavier_wheel_preload_lifts_a_caster_where_the_model_says() {
+    let model = engine(300.0, 0.0).support_model();
+    let envelope = model.envelope();
+    assert!(envelope.least_caster_n() < 0.0, "{envelope:?}");
+    let rear = envelope.caster_least_at_rad[1];
+    let measured = measured_casters_n(&engine(300.0, rear));
+    eprintln!(
+        "300 N preload: rear caster predicted {:.1} N at joint 1 + {rear:.2} rad, measured {:.1} N (front {:.1} N)",
+        envelope.caster_n[1][0], measured[1], measured[0]
+    );
+    assert!(measured[1] < 1.0, "the rear caster bears {} N", measured[1]);
+}
