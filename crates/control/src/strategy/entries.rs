@@ -196,6 +196,9 @@ const WARM_UP_S: f64 = 5.0;
 /// the physical arm: entries at det K_s ≈ 0.01–0.04 left the path within 0.3 s).
 const ENTRY_MIN_DET: f64 = 0.1;
 const ENTRY_WELL_S: f64 = 2.0;
+/// A good stretch ends where the orbit comes this close to a fold (|det K_s|): there the plant,
+/// a little off the model's orbit, may cross the fold and turn back where the model went on.
+const FOLD_MARGIN_DET: f64 = 0.05;
 
 /// A point of a kernel-following orbit, every `SAMPLE_EVERY` integration steps.
 struct OrbitSample {
@@ -300,7 +303,9 @@ fn follow_entries(
                         let rate = |from: f64, span: f64| (sb - from) * v2_m_s.signum() / span;
                         let slow = rate(entry.s_m, h as f64 * dt) < 0.95 * v2_m_s.abs()
                             || rate(samples[a + h - 1].s_m, dt) < 0.3 * v2_m_s.abs();
-                        (h >= warm_up && slow) || samples[a + h].l_m >= ON_PATH_L_M
+                        (h >= warm_up && slow)
+                            || samples[a + h].l_m >= ON_PATH_L_M
+                            || samples[a + h].det_k_s.abs() < FOLD_MARGIN_DET
                     };
                     let end = (1..=longest).find(|&h| fails(h)).unwrap_or(longest);
                     if end as f64 * dt >= SHORTEST_GOOD_S {
