@@ -4,7 +4,8 @@
 //! and any of `counterweight=… balance=0|1 ball=… sine=… cosine=… input1=… joint_sphere=… gear_preload=… drive_preload=…
 //! friction=… motor_gain=… motor_torque=… motor_integral=… spring=… shaft_far=… shaft_near=…`
 //! and `q0=θ1,θ2,θ3`
-//! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=…` for the solver. Prints the RMS
+//! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=… warmstart_joints=0|1` for the solver (`stage_u2=…` sets
+//! the input rate of `stages`). Prints the RMS
 //! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
 //! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
 //! measured ratio (spins about the joints' own axes, relative to the carrying link) against the
@@ -38,6 +39,8 @@ fn main() {
     let mut spec = ArmSpec::default();
     let mut q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
     let (mut friction_in_bias, mut stab) = (None, None);
+    let mut stage_u2_rad_s = 1.0;
+    let mut warmstart_joints = None;
     for a in &named {
         let (k, v) = a.split_once('=').unwrap();
         if k == "q0" {
@@ -51,6 +54,8 @@ fn main() {
             "dt" => settings.dt_s = v,
             "fbias" => friction_in_bias = Some(v as usize),
             "stab" => stab = Some(v as usize),
+            "stage_u2" => stage_u2_rad_s = v,
+            "warmstart_joints" => warmstart_joints = Some(v as usize),
             "counterweight" => spec.counterweight_offset_m = v,
             "ball" => spec.ball_radius_m = v,
             "sine" => spec.sine_radius_m = v,
@@ -71,8 +76,20 @@ fn main() {
         }
     }
     let mut rig = ArmRig::new(spec, vec![0.65, 0.65, 0.2], &settings, gravity, &q0).unwrap();
+    // Solver switches for experiments; the assembly ran with the defaults.
+    if let Some(f) = friction_in_bias {
+        rig.world.integration_parameters.friction_in_bias_pass = f == 1;
+    }
+    if let Some(w) = warmstart_joints {
+        rig.world.integration_parameters.warmstart_joints = w == 1;
+    }
+    if let Some(n) = stab {
+        rig.world
+            .integration_parameters
+            .num_internal_stabilization_iterations = n;
+    }
     if args.get(3).is_some_and(|a| a == "stages") {
-        for st in rig.stage_ratios(0.5, 2.0, 1.0) {
+        for st in rig.stage_ratios(0.5, 2.0, stage_u2_rad_s) {
             println!(
                 "{}: measured {:.5} design {:.5} error {:+.3} %",
                 st.name,
@@ -90,15 +107,6 @@ fn main() {
             );
         }
         return;
-    }
-    // Solver switches for experiments; the assembly ran with the defaults.
-    if let Some(f) = friction_in_bias {
-        rig.world.integration_parameters.friction_in_bias_pass = f == 1;
-    }
-    if let Some(n) = stab {
-        rig.world
-            .integration_parameters
-            .num_internal_stabilization_iterations = n;
     }
     let u = |t: f64| {
         if step {

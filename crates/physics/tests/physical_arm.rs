@@ -6,7 +6,8 @@
 //! At the default solver setting the target is 1° RMS per joint, with gravity off and on (the
 //! counterweights put the weight beyond joints 2 and 3 on their axes; joint 1's servo holds
 //! the rest). A second test measures every rolling stage's ratio in the arm itself, with joint 1
-//! held and gear 1's input turning steadily, against the layout's: within 0.5 %.
+//! held at 0.3, 0.6 and 1.0 rad and gear 1's input turning steadily either way, against the
+//! layout's: within 0.5 %. Each part's spin is what it turned through, from its poses.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -45,28 +46,33 @@ fn with_gravity_every_joint_follows_the_ideal_arm_within_the_stated_figure() {
 
 #[test]
 fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
-    // Joint 1 held at 0.6 rad, gear 1's input at 1 rad/s: every stage turns steadily.
-    let mut rig = ArmRig::new(
-        ArmSpec::default(),
-        vec![0.65, 0.65, 0.2],
-        &SolverSettings::default(),
-        9.81,
-        &[0.6, 0.7, -1.0],
-    )
-    .unwrap();
-    let stages = rig.stage_ratios(0.5, 2.0, 1.0);
-    for s in &stages {
-        eprintln!(
-            "{}: measured {:.5}, geometry {:.5} ({:+.2} %)",
-            s.name,
-            s.measured,
-            s.design,
-            100.0 * s.error()
-        );
+    // Joint 1 held at three angles (gear 1's sine wheel at 0.30, 0.56 and 0.84 of the input's
+    // rate, its cosine shaft at 0.96 to 0.54), gear 1's input at 1 rad/s either way.
+    let mut worst = 0.0_f64;
+    for q1 in [0.3, 0.6, 1.0] {
+        for u2 in [1.0, -1.0] {
+            let mut rig = ArmRig::new(
+                ArmSpec::default(),
+                vec![0.65, 0.65, 0.2],
+                &SolverSettings::default(),
+                9.81,
+                &[q1, 0.7, -1.0],
+            )
+            .unwrap();
+            let stages = rig.stage_ratios(0.5, 2.0, u2);
+            assert_eq!(stages.len(), 7);
+            for s in &stages {
+                eprintln!(
+                    "θ1 = {q1}, u2 = {u2:+}: {}: measured {:.5}, geometry {:.5} ({:+.2} %)",
+                    s.name,
+                    s.measured,
+                    s.design,
+                    100.0 * s.error()
+                );
+                worst = worst.max(s.error().abs());
+            }
+        }
     }
-    assert_eq!(stages.len(), 7);
-    assert!(
-        stages.iter().all(|s| s.error().abs() < 5e-3),
-        "a stage off by more than 0.5 %"
-    );
+    eprintln!("worst stage error {:.2} %", 100.0 * worst);
+    assert!(worst < 5e-3, "a stage off by more than 0.5 %");
 }

@@ -116,9 +116,12 @@ impl ArmRig {
 
     /// Every rolling stage's ratio, measured in the arm itself: joint 1 held (u1 = 0), gear 1's
     /// input at `u2_rad_s` for `duration_s`, after `settle_s` of the same drive. Each body's
-    /// spin is taken relative to the link that carries it, about its own axis, and summed with
-    /// its sign over the window (so chatter cancels instead of adding); the design ratio of a
-    /// gear's input stage carries the sine or cosine of the joint angle at each step.
+    /// spin is the angle it turned through over each step relative to the link that carries
+    /// it, about its own axis (from the poses: Rapier reports the velocities of its relaxation
+    /// pass, which are not the ones it moved the bodies with, and a part held in place by a
+    /// position correction reads a steady spin it does not have), summed with its sign over the
+    /// window (so chatter cancels instead of adding); the design ratio of a gear's input stage
+    /// carries the sine or cosine of the joint angle at each step.
     pub fn stage_ratios(
         &mut self,
         settle_s: f64,
@@ -169,17 +172,41 @@ impl ArmRig {
             .collect();
         let mut sums = vec![[0.0_f64; 2]; 4 * spinners.len()];
         let steps = (duration_s / self.dt_s).round() as usize;
+        // Each body's orientation in its carrier's frame.
+        let relative = |world: &PhysicsWorld, spinner: &Spinner| {
+            spinner.map(|(b, carrier, _)| {
+                world.bodies[carrier].rotation().inverse() * *world.bodies[b].rotation()
+            })
+        };
         for _ in 0..steps {
             let before = self.physical_rad.clone();
+            let turned_from: Vec<[Option<Rotation>; 4]> = spinners
+                .iter()
+                .map(|spinning| spinning.each_ref().map(|s| relative(&self.world, s)))
+                .collect();
             self.step(input);
             for (g, spinning) in spinners.iter().enumerate() {
-                let [w_in, w_sine, w_shaft, w_cos] = spinning.map(|body| {
-                    body.map_or(0.0, |(b, carrier, axis_local)| {
-                        let rot = self.world.bodies[carrier].rotation();
-                        let axis = *rot * crate::convert::to_rapier(axis_local).normalize();
-                        crate::contact::relative_spin(&self.world, b, carrier, axis)
-                    })
+                // What each body turned through over the step about its axis, from the poses
+                // (the velocities Rapier reports after its relaxation pass are not the ones it
+                // moved the bodies with).
+                let spins = [0, 1, 2, 3].map(|k| {
+                    match (
+                        &spinning[k],
+                        turned_from[g][k],
+                        relative(&self.world, &spinning[k]),
+                    ) {
+                        (Some((_, _, axis_local)), Some(from), Some(to)) => {
+                            let mut d = to * from.inverse();
+                            if d.w < 0.0 {
+                                d = -d;
+                            }
+                            let axis = crate::convert::to_rapier(*axis_local).normalize();
+                            f64::from(d.to_scaled_axis().dot(axis)) / self.dt_s
+                        }
+                        _ => 0.0,
+                    }
                 });
+                let [w_in, w_sine, w_shaft, w_cos] = spins;
                 let joint_rate = (self.physical_rad[g + 1] - before[g + 1]) / self.dt_s;
                 let th = self.physical_rad[g];
                 let pairs = [
