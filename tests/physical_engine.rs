@@ -219,11 +219,11 @@ fn stopped_physical_run(sets: &[&str]) -> (String, usize) {
 
 #[test]
 fn the_divergence_guard_stops_the_run_and_keeps_the_csv() {
-    // Parts of the arm swing faster than 2 m/s and the gear balls spin at up to 27 rad/s while
-    // the platform turns onto its path: bounds below those trip the guard (Rapier's caps lie
+    // Parts of the arm swing at up to 2 m/s and the gear balls spin at up to 31 rad/s while the
+    // platform turns onto its path: bounds well below those trip the guard (Rapier's caps lie
     // above it, or are lifted) after some rows have been written.
     for (bound, report) in [
-        ("physical.guard.max_speed_m_s=2", "moves at"),
+        ("physical.guard.max_speed_m_s=1", "moves at"),
         ("physical.guard.max_spin_rad_s=10", "spins at"),
     ] {
         let (err, rows) = stopped_physical_run(&[bound]);

@@ -76,7 +76,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         Self {
             dt_s: 1e-3,
-            substeps: 12,
+            substeps: 10,
             pgs_iterations: 6,
             stabilization_iterations: 1,
             contact_hz: 10_000.0,

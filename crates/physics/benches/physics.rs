@@ -54,6 +54,7 @@ fn bench(c: &mut Criterion) {
     };
     for settings in [
         SolverSettings::default(),
+        setting(1e-3, 12, 6),
         setting(1e-3, 16, 6),
         setting(1e-3, 16, 8),
         setting(5e-4, 16, 4),
