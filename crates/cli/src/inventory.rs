@@ -66,11 +66,11 @@ fn format(inv: &Inventory, json: bool) -> String {
             "delta_rad": inv.delta_rad,
             "speed_cap_m_s": inv.speed_cap_m_s,
             "spin_capped_bodies": inv.spin_capped_bodies,
-            "support": {
-                "wheel_n": inv.support.wheel_n,
-                "front_caster_n": { "min": inv.support.caster_n[0][0], "max": inv.support.caster_n[0][1] },
-                "rear_caster_n": { "min": inv.support.caster_n[1][0], "max": inv.support.caster_n[1][1] },
-            },
+            "support": inv.support.as_ref().map(|sup| serde_json::json!({
+                "wheel_n": sup.wheel_n,
+                "front_caster_n": { "min": sup.caster_n[0][0], "max": sup.caster_n[0][1] },
+                "rear_caster_n": { "min": sup.caster_n[1][0], "max": sup.caster_n[1][1] },
+            })),
         });
         return format!("{doc:#}\n");
     }
@@ -123,21 +123,22 @@ fn format(inv: &Inventory, json: bool) -> String {
         inv.speed_cap_m_s,
         inv.spin_capped_bodies.len()
     );
-    let sup = &inv.support;
-    let _ = writeln!(
-        s,
-        "support, static with the chassis level, over a turn of joint 1: each drive wheel {:.0} N; front caster {:.0} to {:.0} N, rear caster {:.0} to {:.0} N{}",
-        sup.wheel_n,
-        sup.caster_n[0][0],
-        sup.caster_n[0][1],
-        sup.caster_n[1][0],
-        sup.caster_n[1][1],
-        if sup.least_caster_n() < 0.0 {
-            " (a caster lifts: the chassis rocks as the arm swings)"
-        } else {
-            ""
-        }
-    );
+    if let Some(sup) = &inv.support {
+        let _ = writeln!(
+            s,
+            "support, static with the chassis level, over a turn of joint 1: each drive wheel {:.0} N; front caster {:.0} to {:.0} N, rear caster {:.0} to {:.0} N{}",
+            sup.wheel_n,
+            sup.caster_n[0][0],
+            sup.caster_n[0][1],
+            sup.caster_n[1][0],
+            sup.caster_n[1][1],
+            if sup.least_caster_n() < 0.0 {
+                " (a caster lifts: the chassis rocks as the arm swings)"
+            } else {
+                ""
+            }
+        );
+    }
     let _ = writeln!(s, "bodies:");
     for b in &inv.bodies {
         let mass = if b.fixed {

@@ -131,7 +131,7 @@ pub struct Inventory {
     /// Bodies that Rapier's spin cap still applies to (none: the guard bounds spin).
     pub spin_capped_bodies: Vec<String>,
     /// The static loads of the wheels and casters over a turn of joint 1.
-    pub support: crate::support::SupportEnvelope,
+    pub support: Option<crate::support::SupportEnvelope>,
 }
 
 impl PhysicalEngine {

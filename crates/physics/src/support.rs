@@ -6,7 +6,9 @@
 //! whole of the arm's moment about the axle. A caster whose share goes below zero lifts and the
 //! chassis rocks on three points as the arm swings. Joints 2..n are balanced (the centre of mass
 //! of everything beyond each lies on its axis), so only joint 1 moves the robot's centre of mass:
-//! turning everything beyond it about its axis sweeps every pose the arm can take.
+//! turning everything beyond it about its axis sweeps every pose the arm can take. An arm built
+//! without its counterweights (`physical.arm.balance_joints = false`) is swept only in its
+//! present pose of joints 2..n.
 
 use crate::convert::f64_of;
 use crate::engine::PhysicalEngine;
@@ -49,8 +51,9 @@ pub struct SupportModel {
     /// The weight's moment about the axle of the parts that do not turn with joint 1 (N·m,
     /// positive forward).
     still_moment_n_m: f64,
-    /// Joint 1's axis through its pivot, in the chassis frame.
+    /// A point of joint 1's axis, in the chassis frame (m).
     pivot_m: Vector3<f64>,
+    /// Joint 1's axis, in the chassis frame.
     axis: Unit<Vector3<f64>>,
     /// Weight (N) and centre of mass from the pivot (m) of each part that turns with joint 1.
     turning: Vec<(f64, Vector3<f64>)>,
@@ -106,9 +109,10 @@ impl SupportModel {
 }
 
 impl PhysicalEngine {
-    /// The static support of the present pose with the chassis level.
+    /// The static support of the present pose with the chassis level; `None` if the scene has
+    /// no joint 1 between the chassis and link 1.
     #[must_use]
-    pub fn support_model(&self) -> SupportModel {
+    pub fn support_model(&self) -> Option<SupportModel> {
         let world = &self.world;
         let spec = self.robot().spec();
         let g = spec.gravity_m_s2;
@@ -129,17 +133,12 @@ impl PhysicalEngine {
             }
         }
         // Joint 1's frame on the chassis: its origin on the axis, its x axis the axis.
-        let frame = world
-            .impulse_joints
-            .get(self.arm.joints[0])
-            .map(|j| {
-                if j.body1() == chassis {
-                    j.data.local_frame1
-                } else {
-                    j.data.local_frame2
-                }
-            })
-            .unwrap_or_default();
+        let joint1 = world.impulse_joints.get(*self.arm.joints.first()?)?;
+        let frame = if joint1.body1() == chassis {
+            joint1.data.local_frame1
+        } else {
+            joint1.data.local_frame2
+        };
         let pivot_m = v64(frame.translation);
         let axis = Unit::new_normalize(v64(frame.rotation * Vector::X));
         let (mut weight_n, mut still_moment_n_m) = (0.0, 0.0);
@@ -159,7 +158,7 @@ impl PhysicalEngine {
         }
         let platform = &spec.platform;
         let wheel_n = platform.wheel_preload_n + self.platform.parts.wheel.mass_model().mass_kg * g;
-        SupportModel {
+        Some(SupportModel {
             wheel_n,
             casters_n: weight_n - 2.0 * wheel_n,
             offset_m: platform.caster_offset_m,
@@ -167,13 +166,13 @@ impl PhysicalEngine {
             pivot_m,
             axis,
             turning,
-        }
+        })
     }
 
     /// The static loads of the wheels and casters with the chassis level, over a full turn of
     /// joint 1 from the present pose (the other joints held: they are balanced).
     #[must_use]
-    pub fn support_envelope(&self) -> SupportEnvelope {
-        self.support_model().envelope()
+    pub fn support_envelope(&self) -> Option<SupportEnvelope> {
+        self.support_model().map(|m| m.envelope())
     }
 }

@@ -46,8 +46,8 @@ fn with_gravity_every_joint_follows_the_ideal_arm_within_the_stated_figure() {
 
 #[test]
 fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
-    // Joint 1 held at three angles (gear 1's sine wheel at 0.30, 0.56 and 0.84 of the input's
-    // rate, its cosine shaft at 0.96 to 0.54), gear 1's input at 1 rad/s either way.
+    // Joint 1 held at three angles (sin θ1 = 0.30, 0.56 and 0.84: gear 1's sine wheel from slow
+    // to nearly its fastest), gear 1's input at 1 rad/s either way.
     let mut worst = 0.0_f64;
     for q1 in [0.3, 0.6, 1.0] {
         for u2 in [1.0, -1.0] {

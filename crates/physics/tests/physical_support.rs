@@ -37,7 +37,7 @@ fn measured_casters_n(e: &PhysicalEngine) -> [f64; 2] {
 #[test]
 fn the_default_platform_keeps_both_casters_loaded_in_every_pose_as_the_model_predicts() {
     let default_n = PhysicalSpec::default().platform.wheel_preload_n;
-    let model = engine(default_n, 0.0).support_model();
+    let model = engine(default_n, 0.0).support_model().unwrap();
     let envelope = model.envelope();
     eprintln!(
         "default ({default_n} N preload): each wheel {:.0} N; front caster {:.0} to {:.0} N, rear {:.0} to {:.0} N",
@@ -61,8 +61,9 @@ fn the_default_platform_keeps_both_casters_loaded_in_every_pose_as_the_model_pre
             q1, measured[0], measured[1], predicted[0], predicted[1]
         );
         for i in 0..2 {
-            // The model holds the chassis level; the suspension's 6 mm static deflection and
-            // the contacts' depth tilt it by a fraction of a degree.
+            // The model holds the chassis level with each wheel spring at its preload; the
+            // casters and the wheels sink into the floor by different depths, so the springs
+            // carry a few newtons more or less (50 kN/m × 0.1 mm = 5 N).
             assert!(
                 (measured[i] - predicted[i]).abs() < 0.05 * weight_share_n,
                 "joint 1 at {q1}: caster {i} measured {} N, predicted {} N",
@@ -75,14 +76,17 @@ fn the_default_platform_keeps_both_casters_loaded_in_every_pose_as_the_model_pre
 
 #[test]
 fn a_heavier_wheel_preload_lifts_a_caster_where_the_model_says() {
-    let model = engine(300.0, 0.0).support_model();
-    let envelope = model.envelope();
+    let envelope = engine(300.0, 0.0).support_model().unwrap().envelope();
     assert!(envelope.least_caster_n() < 0.0, "{envelope:?}");
-    let rear = envelope.caster_least_at_rad[1];
-    let measured = measured_casters_n(&engine(300.0, rear));
+    // The caster the model says lifts, at the turn of joint 1 where it says so.
+    let i = usize::from(envelope.caster_n[1][0] < envelope.caster_n[0][0]);
+    let turn = envelope.caster_least_at_rad[i];
+    let measured = measured_casters_n(&engine(300.0, turn));
     eprintln!(
-        "300 N preload: rear caster predicted {:.1} N at joint 1 + {rear:.2} rad, measured {:.1} N (front {:.1} N)",
-        envelope.caster_n[1][0], measured[1], measured[0]
+        "300 N preload: caster {i} predicted {:.1} N at joint 1 + {turn:.2} rad, measured {:.1} N (the other {:.1} N)",
+        envelope.caster_n[i][0],
+        measured[i],
+        measured[1 - i]
     );
-    assert!(measured[1] < 1.0, "the rear caster bears {} N", measured[1]);
+    assert!(measured[i] < 1.0, "caster {i} bears {} N", measured[i]);
 }

@@ -536,7 +536,7 @@ impl Logger {
 }
 
 /// Length of a contact force's arrow per newton (m/N): 1 cm per 25 N, so a drive wheel's load
-/// (about 300 N) and a gear contact's (0.4–1.1 kN) read at the follow camera's distance.
+/// (about 200 N) and a gear contact's (0.4–1.1 kN) read at the follow camera's distance.
 pub const ARROW_M_PER_N: f64 = 4e-4;
 
 /// Colour of a contact by its slip speed: green at rest, yellow at 1 cm/s, red from 10 cm/s

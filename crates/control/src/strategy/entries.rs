@@ -294,8 +294,8 @@ fn follow_entries(
                     }
                     let longest = ((LONGEST_GOOD_S / dt) as usize).min(samples.len() - 1 - a);
                     // The good stretch from here: every mean ṡ from here on, past a warm-up,
-                    // stays ≥ 95 % of v2 (not only the mean over the whole stretch), and the
-                    // orbit stays on the path.
+                    // stays ≥ 95 % of v2 (not only the mean over the whole stretch), the orbit
+                    // stays on the path and its samples keep |det K_s| ≥ FOLD_MARGIN_DET.
                     // Past the warm-up no half second may crawl either (a fold there makes the
                     // motion sensitive: the plant may turn back where the model went on).
                     let fails = |h: usize| {
