@@ -485,18 +485,22 @@ def same_as_native(images: dict[str, np.ndarray], views: dict[str, tuple[str, st
             # The translucent twin takes the theme's background colour: compared by the check.
             continue
         native_img = load_rgb(out / f"native-{file_name(origin)}.png")
-        scores = []
+        # Both engines' curves together: where they agree one hides the other, and which one
+        # shows at the edges is the renderer's choice. Each engine's own curve is checked in
+        # the web view by check_views.
+        a = np.zeros(native_img.shape[:2], dtype=bool)
+        b = np.zeros(images[vid].shape[:2], dtype=bool)
         for rgb in ENGINE_RGB.values():
-            a, b = colour_mask(native_img, rgb), colour_mask(images[vid], rgb)
-            if a.sum() < 20:
-                continue
+            a |= colour_mask(native_img, rgb)
+            b |= colour_mask(images[vid], rgb)
+        score = 1.0
+        if a.sum() >= 20:
             # Within 3 px: antialiasing and line widths differ between the two renderers.
             near = np.zeros_like(b)
             for dy in range(-3, 4):
                 for dx in range(-3, 4):
                     near |= np.roll(np.roll(b, dy, axis=0), dx, axis=1)
-            scores.append(float((a & near).sum() / a.sum()))
-        score = min(scores) if scores else 1.0
+            score = float((a & near).sum() / a.sum())
         say(f"  {name}: {100 * score:.0f} % of the native view's curves drawn in the web view")
         if score < 0.6:
             problems.append(f"{name}: the web view draws {100 * score:.0f} % of what the native one does")
