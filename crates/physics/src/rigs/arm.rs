@@ -172,29 +172,27 @@ impl ArmRig {
             .collect();
         let mut sums = vec![[0.0_f64; 2]; 4 * spinners.len()];
         let steps = (duration_s / self.dt_s).round() as usize;
-        // Each body's orientation in its carrier's frame.
-        let relative = |world: &PhysicsWorld, spinner: &Spinner| {
-            spinner.map(|(b, carrier, _)| {
-                world.bodies[carrier].rotation().inverse() * *world.bodies[b].rotation()
-            })
+        // Each body's orientation in its carrier's frame, before and after every step.
+        let poses = |world: &PhysicsWorld| -> Vec<[Option<Rotation>; 4]> {
+            spinners
+                .iter()
+                .map(|spinning| {
+                    spinning.map(|s| {
+                        s.map(|(b, carrier, _)| {
+                            world.bodies[carrier].rotation().inverse() * *world.bodies[b].rotation()
+                        })
+                    })
+                })
+                .collect()
         };
+        let mut turned_from = poses(&self.world);
         for _ in 0..steps {
             let before = self.physical_rad.clone();
-            let turned_from: Vec<[Option<Rotation>; 4]> = spinners
-                .iter()
-                .map(|spinning| spinning.each_ref().map(|s| relative(&self.world, s)))
-                .collect();
             self.step(input);
+            let turned_to = poses(&self.world);
             for (g, spinning) in spinners.iter().enumerate() {
-                // What each body turned through over the step about its axis, from the poses
-                // (the velocities Rapier reports after its relaxation pass are not the ones it
-                // moved the bodies with).
                 let spins = [0, 1, 2, 3].map(|k| {
-                    match (
-                        &spinning[k],
-                        turned_from[g][k],
-                        relative(&self.world, &spinning[k]),
-                    ) {
+                    match (&spinning[k], turned_from[g][k], turned_to[g][k]) {
                         (Some((_, _, axis_local)), Some(from), Some(to)) => {
                             let mut d = to * from.inverse();
                             if d.w < 0.0 {
@@ -220,6 +218,7 @@ impl ArmRig {
                     s[1] += i;
                 }
             }
+            turned_from = turned_to;
         }
         let mut out = Vec::new();
         for (g, gl) in self.layout.gears.iter().enumerate() {
