@@ -45,7 +45,7 @@ fn format(inv: &Inventory, json: bool) -> String {
                     })
                 }).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
-            "joints": inv.joints.iter().map(|j| serde_json::json!({ "kind": j.kind, "body1": j.bodies[0], "body2": j.bodies[1] })).collect::<Vec<_>>(),
+            "joints": inv.joints.iter().map(|j| serde_json::json!({ "kind": j.kind, "body1": j.bodies[0], "body2": j.bodies[1], "solver_rows": j.solver_rows })).collect::<Vec<_>>(),
             "colliders": inv.colliders.iter().map(|c| {
                 let shape = c.ball_radius_m.map_or_else(|| serde_json::json!("cuboid"), |r| serde_json::json!({ "ball_radius_m": r }));
                 serde_json::json!({ "body": c.body, "shape": shape, "friction": c.friction })
@@ -77,9 +77,10 @@ fn format(inv: &Inventory, json: bool) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{} bodies, {} joints, {} colliders",
+        "{} bodies, {} joints ({} solver rows), {} colliders",
         inv.bodies.len(),
         inv.joints.len(),
+        inv.joints.iter().map(|j| j.solver_rows).sum::<u32>(),
         inv.colliders.len()
     );
     let _ = writeln!(s, "actuators ({}):", inv.actuators.len());

@@ -556,6 +556,7 @@ impl Engine for PhysicalEngine {
             self.recenter();
             self.platform.step_servos(&mut self.world);
             self.arm.step_servos(&mut self.world);
+            self.arm.apply_springs(&mut self.world);
             self.world.step();
             self.t_s += h;
             self.read_sensors();

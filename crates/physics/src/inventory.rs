@@ -62,6 +62,9 @@ pub struct JointEntry {
     pub kind: &'static str,
     /// The two bodies it joins.
     pub bodies: [String; 2],
+    /// The rows it puts in the solver now, each solved in every iteration of every substep: one
+    /// per locked axis, per motor and per armed limit on a free axis.
+    pub solver_rows: u32,
 }
 
 /// One collider.
@@ -172,9 +175,14 @@ impl PhysicalEngine {
                 } else {
                     "generic"
                 };
+                let free = !locked;
+                let solver_rows = locked.bits().count_ones()
+                    + (j.data.motor_axes & free).bits().count_ones()
+                    + (j.data.limit_axes & free).bits().count_ones();
                 JointEntry {
                     kind,
                     bodies: [self.body_name(j.body1()), self.body_name(j.body2())],
+                    solver_rows,
                 }
             })
             .collect();

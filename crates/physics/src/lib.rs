@@ -16,6 +16,7 @@ pub mod platform;
 #[cfg(feature = "rigs")]
 pub mod rigs;
 pub mod servo;
+pub mod spring;
 pub mod support;
 pub mod world;
 

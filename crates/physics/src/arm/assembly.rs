@@ -107,11 +107,12 @@ impl Builder<'_> {
     }
 
     /// A joint from `link` to `child` at `center_link` whose frame is `basis`: `locked` axes are
-    /// fixed, and along the frame's x a constant-target spring pushes with `force_n` (its rest
+    /// fixed, and along the frame's x a spring named `name` pushes with `force_n` (its rest
     /// position lies past the touching position), travel limited to ±`travel_m`.
     #[allow(clippy::too_many_arguments)]
     fn spring_joint(
         &mut self,
+        name: String,
         link: RigidBodyHandle,
         child: RigidBodyHandle,
         center_link: Vector3<f64>,
@@ -119,7 +120,7 @@ impl Builder<'_> {
         locked: JointAxesMask,
         force_n: f64,
         travel_m: f32,
-    ) -> ImpulseJointHandle {
+    ) -> PreloadSpring {
         let k = f32_of(self.spec.spring_n_m);
         let kg = self.world.bodies[child].mass();
         let damping = 2.0 * f32_of(SPRING_DAMPING_RATIO) * (k * kg).sqrt();
@@ -132,11 +133,18 @@ impl Builder<'_> {
                 Translation3::identity(),
                 basis,
             )))
-            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-            .motor_position(JointAxis::LinX, f32_of(force_n) / k, k, damping)
-            .limits(JointAxis::LinX, [-travel_m, travel_m])
             .contacts_enabled(false);
-        self.joint(link, child, joint)
+        let joint = self.joint(link, child, joint);
+        PreloadSpring::new(
+            name,
+            force_n.abs(),
+            joint,
+            JointAxis::LinX,
+            k,
+            f32_of(force_n) / k,
+            damping,
+            travel_m,
+        )
     }
 
     /// A mount at `center_link` (link frame) that slides only along `dir_link`, where a
@@ -156,22 +164,17 @@ impl Builder<'_> {
             .unwrap_or_else(|| {
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
             });
-        let travel_m = 0.01;
-        let joint = self.spring_joint(
+        let spring = self.spring_joint(
+            part.name.clone(),
             link,
             mount,
             center_link,
             basis,
             JointAxesMask::LOCKED_PRISMATIC_AXES,
             force_n,
-            travel_m,
+            0.01,
         );
-        self.springs.push(PreloadSpring {
-            name: part.name.clone(),
-            preload_n: force_n.abs(),
-            joint,
-            travel_m,
-        });
+        self.springs.push(spring);
         mount
     }
 
@@ -224,13 +227,18 @@ impl Builder<'_> {
     ) -> (RigidBodyHandle, ImpulseJointHandle) {
         let pose = world_from_link * Translation3::from(center_link);
         let body = self.body(part, &pose);
-        let joint = self.spring_joint(link, body, center_link, basis, locked, force_n, travel_m);
-        self.springs.push(PreloadSpring {
-            name: format!("{} spring", part.name),
-            preload_n: force_n.abs(),
-            joint,
+        let spring = self.spring_joint(
+            format!("{} spring", part.name),
+            link,
+            body,
+            center_link,
+            basis,
+            locked,
+            force_n,
             travel_m,
-        });
+        );
+        let joint = spring.joint;
+        self.springs.push(spring);
         (body, joint)
     }
 }
@@ -636,6 +644,7 @@ impl Arm {
         }
         for _ in 0..steps {
             self.step_servos(world);
+            self.apply_springs(world);
             world.step();
         }
         for c in clamps {

@@ -51,18 +51,7 @@ pub struct MechanismContact {
     pub colliders: [ColliderHandle; 2],
 }
 
-/// A preload spring: a constant-target spring on the one free axis of a mount's joint.
-#[derive(Clone, Debug)]
-pub struct PreloadSpring {
-    /// Name, for inventories.
-    pub name: String,
-    /// Its force at the mount's rest position (N).
-    pub preload_n: f64,
-    /// The mount's joint; the spring acts along its frame's x.
-    pub joint: ImpulseJointHandle,
-    /// Travel of the mount each way from its rest position (m).
-    pub travel_m: f32,
-}
+pub use crate::spring::PreloadSpring;
 
 /// A body of the arm, named for inventories.
 #[derive(Clone, Debug)]
@@ -182,14 +171,17 @@ impl Arm {
         self.springs
             .iter()
             .map(|spring| {
-                let Some(j) = world.impulse_joints.get(spring.joint) else {
-                    return f64::NAN;
-                };
-                let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
-                let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
-                f64_of((f1.inverse() * f2).translation.x / spring.travel_m)
+                spring
+                    .position_m(world)
+                    .map_or(f64::NAN, |x| f64_of(x / spring.travel_m))
             })
             .collect()
+    }
+
+    /// Applies the preload springs for the coming step; call before every physics step (with
+    /// the platform's, see [`crate::spring::apply`], where both act on the chassis).
+    pub fn apply_springs(&mut self, world: &mut PhysicsWorld) {
+        crate::spring::apply(world, &mut [&mut self.springs]);
     }
 
     /// Readings of every mechanism contact, in the order of [`Arm::contacts`].

@@ -261,6 +261,7 @@ impl ArmRig {
         self.arm
             .drive(&mut self.world, input.u1_rad_s, input.u2_rad_s);
         self.arm.step_servos(&mut self.world);
+        self.arm.apply_springs(&mut self.world);
         self.world.step();
         self.physical_rad = self.arm.joint_angles(&self.world, self.base);
         let geometry = &self.geometry;

@@ -1,0 +1,164 @@
+//! Preload springs and travel stops on the free axes of the mounts' joints.
+//!
+//! A spring acts between the two bodies of its joint along one free axis of the joint's frame:
+//! F = k (x_rest − x) − c ẋ, with x the joint's coordinate on that axis. It is applied as a pair
+//! of forces before every physics step, not as a motor row of the joint: a row costs the solver
+//! in every iteration of every substep, and a preload spring needs none, since its part sits
+//! against its partner and its force changes by millinewtons from one step to the next. The
+//! damping is taken semi-implicitly (divided by 1 + c h/m over the two bodies' masses), so it
+//! stays stable at any step h.
+//!
+//! A mount's travel stop is a limit row only while its part is within reach of it (half its
+//! travel, or two steps at its present speed): like a contact, a stop acts only where the parts
+//! meet, so arming it early changes nothing, and a row that is armed all the time costs as much
+//! as a locked axis.
+
+use rapier3d::prelude::*;
+
+/// A spring on one free linear axis of a joint, with that axis's travel stops.
+#[derive(Clone, Debug)]
+pub struct PreloadSpring {
+    /// Name, for inventories.
+    pub name: String,
+    /// Its force at the mount's rest position (N).
+    pub preload_n: f64,
+    /// The mount's joint.
+    pub joint: ImpulseJointHandle,
+    /// The joint's free axis the spring acts along (a linear one).
+    pub axis: JointAxis,
+    /// Stiffness (N/m).
+    pub stiffness_n_m: f32,
+    /// Joint coordinate at which the spring's force vanishes (m): past the touching position,
+    /// so at touch it pushes with its preload.
+    pub rest_m: f32,
+    /// Damping (N·s/m).
+    pub damping_n_s_m: f32,
+    /// Travel each way from the mount's centre to its stops (m).
+    pub travel_m: f32,
+    /// Whether the stops are a limit row of the joint now.
+    stops_armed: bool,
+    /// The joint coordinate at the last step (m), for its rate.
+    last_m: Option<f32>,
+}
+
+impl PreloadSpring {
+    /// A spring on `joint`'s `axis` (a linear axis without a limit; the stops are armed when
+    /// needed).
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: String,
+        preload_n: f64,
+        joint: ImpulseJointHandle,
+        axis: JointAxis,
+        stiffness_n_m: f32,
+        rest_m: f32,
+        damping_n_s_m: f32,
+        travel_m: f32,
+    ) -> Self {
+        Self {
+            name,
+            preload_n,
+            joint,
+            axis,
+            stiffness_n_m,
+            rest_m,
+            damping_n_s_m,
+            travel_m,
+            stops_armed: false,
+            last_m: None,
+        }
+    }
+
+    /// The joint's coordinate along the spring's axis (m), `None` if the joint is gone.
+    #[must_use]
+    pub fn position_m(&self, world: &PhysicsWorld) -> Option<f32> {
+        let j = world.impulse_joints.get(self.joint)?;
+        let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
+        let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
+        Some(axis_component((f1.inverse() * f2).translation, self.axis))
+    }
+
+    /// Whether the stops are a limit row of the joint now.
+    #[must_use]
+    pub fn stops_armed(&self) -> bool {
+        self.stops_armed
+    }
+}
+
+fn axis_component(v: Vector, axis: JointAxis) -> f32 {
+    match axis {
+        JointAxis::LinY => v.y,
+        JointAxis::LinZ => v.z,
+        _ => v.x,
+    }
+}
+
+fn unit(axis: JointAxis) -> Vector {
+    match axis {
+        JointAxis::LinY => Vector::Y,
+        JointAxis::LinZ => Vector::Z,
+        _ => Vector::X,
+    }
+}
+
+/// Applies every spring of `groups` for the coming step and arms or disarms their stops.
+/// Replaces the user forces of the bodies the springs act on (nothing else in the scene adds
+/// user forces).
+pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
+    let h = world.integration_parameters.dt;
+    for spring in groups.iter().flat_map(|g| g.iter()) {
+        if let Some(j) = world.impulse_joints.get(spring.joint) {
+            for b in [j.body1(), j.body2()] {
+                // Rapier keeps the torque of a force applied off the centre apart.
+                world.bodies[b].reset_forces(false);
+                world.bodies[b].reset_torques(false);
+            }
+        }
+    }
+    for spring in groups.iter_mut().flat_map(|g| g.iter_mut()) {
+        let Some(j) = world.impulse_joints.get(spring.joint) else {
+            continue;
+        };
+        let [h1, h2] = [j.body1(), j.body2()];
+        let (b1, b2) = (&world.bodies[h1], &world.bodies[h2]);
+        let f1 = *b1.position() * j.data.local_frame1;
+        let f2 = *b2.position() * j.data.local_frame2;
+        let x = axis_component((f1.inverse() * f2).translation, spring.axis);
+        let axis_world = f1.rotation * unit(spring.axis);
+        let point = f2.translation;
+        // The rate the poses moved at: Rapier's velocities are those of its last relaxation
+        // pass, which for a part pressed against its partner jitter by tenths of a m/s.
+        let rate = spring.last_m.map_or(0.0, |last| (x - last) / h);
+        spring.last_m = Some(x);
+        let inv_mass = |b: &RigidBody| {
+            if b.is_dynamic() && b.mass() > 0.0 {
+                1.0 / b.mass()
+            } else {
+                0.0
+            }
+        };
+        let damping =
+            spring.damping_n_s_m / (1.0 + spring.damping_n_s_m * h * (inv_mass(b1) + inv_mass(b2)));
+        let force = axis_world * (spring.stiffness_n_m * (spring.rest_m - x) - damping * rate);
+        world.bodies[h2].add_force_at_point(force, point, false);
+        world.bodies[h1].add_force_at_point(-force, point, false);
+        let reach = x.abs() + 2.0 * rate.abs() * h;
+        let arm = if spring.stops_armed {
+            reach > 0.25 * spring.travel_m
+        } else {
+            reach > 0.5 * spring.travel_m
+        };
+        if arm != spring.stops_armed {
+            spring.stops_armed = arm;
+            if let Some(j) = world.impulse_joints.get_mut(spring.joint, true) {
+                if arm {
+                    j.data
+                        .set_limits(spring.axis, [-spring.travel_m, spring.travel_m]);
+                } else {
+                    j.data.limit_axes.remove(spring.axis.into());
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,82 @@
+//! The preload springs and travel stops of `dnmm_physics::spring`, on a one-part stand: a
+//! spring is applied as a force, so its law (k, rest position, damping) and its stops are code of
+//! ours and not Rapier's; these check that a part hangs where the spring's law says and that a
+//! stop, armed only near the end of the travel, still holds a part thrown at it.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use dnmm_mechanism::{Guard, SolverSettings};
+use dnmm_physics::spring::{self, PreloadSpring};
+use dnmm_physics::world::{moving_body, new_world, sphere_mass};
+use rapier3d::prelude::*;
+
+/// A 0.2 kg ball on a vertical slide (the joint's x is world z) under a fixed frame, its spring
+/// of 2000 N/m critically damped.
+fn stand(rest_m: f32, travel_m: f32) -> (PhysicsWorld, PreloadSpring, RigidBodyHandle) {
+    let mut world = new_world(
+        &SolverSettings::default(),
+        [0.0, 0.0, -9.81],
+        &Guard::default(),
+    );
+    let base = world.insert_body(RigidBodyBuilder::fixed());
+    let part = world.insert_body(
+        moving_body()
+            .translation(Vector::new(0.0, 0.0, 1.0))
+            .additional_mass_properties(sphere_mass(0.2, 0.02)),
+    );
+    let up = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
+    let joint = world.insert_impulse_joint(
+        base,
+        part,
+        GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+            .local_frame1(Pose::from_parts(Vector::new(0.0, 0.0, 1.0), up))
+            .local_frame2(Pose::from_parts(Vector::ZERO, up)),
+    );
+    let k = 2000.0;
+    let spring = PreloadSpring::new(
+        "test spring".into(),
+        0.0,
+        joint,
+        JointAxis::LinX,
+        k,
+        rest_m,
+        2.0 * (k * 0.2_f32).sqrt(),
+        travel_m,
+    );
+    (world, spring, part)
+}
+
+fn run(world: &mut PhysicsWorld, spring: &mut PreloadSpring, steps: usize) {
+    for _ in 0..steps {
+        spring::apply(world, &mut [std::slice::from_mut(spring)]);
+        world.step();
+    }
+}
+
+#[test]
+fn a_part_hangs_where_its_spring_holds_its_weight() {
+    let (mut world, mut spring, part) = stand(0.0, 0.01);
+    run(&mut world, &mut spring, 500);
+    let sag_m = 0.2 * 9.81 / 2000.0;
+    let x = spring.position_m(&world).unwrap();
+    println!("hangs at {x:.6} m, the law says {:.6} m", -sag_m);
+    assert!((x + sag_m).abs() < 1e-5, "{x}");
+    assert!(world.bodies[part].linvel().length() < 1e-3);
+    assert!(!spring.stops_armed());
+}
+
+#[test]
+fn a_stop_armed_near_its_end_holds_a_part_thrown_at_it() {
+    // The spring's rest lies 10 cm up, its stop 2 mm: it throws the part at the stop with 200 N.
+    let (mut world, mut spring, part) = stand(0.1, 0.002);
+    let mut highest_m = f32::MIN;
+    for _ in 0..200 {
+        run(&mut world, &mut spring, 1);
+        highest_m = highest_m.max(spring.position_m(&world).unwrap());
+    }
+    println!("highest {highest_m:.6} m against a stop at 0.002 m");
+    assert!(spring.stops_armed());
+    assert!(highest_m < 0.002 + 2e-4, "{highest_m}");
+    assert!((spring.position_m(&world).unwrap() - 0.002).abs() < 1e-4);
+    assert!(world.bodies[part].linvel().length() < 1e-2);
+}
