@@ -4,7 +4,7 @@
 //! and any of `counterweight=… balance=0|1 ball=… sine=… cosine=… input1=… joint_sphere=… gear_preload=… drive_preload=…
 //! friction=… motor_gain=… motor_torque=… motor_integral=… spring=… shaft_far=… shaft_near=…`
 //! and `q0=θ1,θ2,θ3`
-//! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=… warmstart_joints=0|1` for the solver (`stage_u2=…` sets
+//! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=… warmstart_joints=0|1 warmstart=…` (contacts' warm-start coefficient) for the solver (`stage_u2=…` sets
 //! the input rate of `stages`). Prints the RMS
 //! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
 //! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
@@ -41,6 +41,7 @@ fn main() {
     let (mut friction_in_bias, mut stab) = (None, None);
     let mut stage_u2_rad_s = 1.0;
     let mut warmstart_joints = None;
+    let mut warmstart = None;
     for a in &named {
         let (k, v) = a.split_once('=').unwrap();
         if k == "q0" {
@@ -56,6 +57,7 @@ fn main() {
             "stab" => stab = Some(v as usize),
             "stage_u2" => stage_u2_rad_s = v,
             "warmstart_joints" => warmstart_joints = Some(v as usize),
+            "warmstart" => warmstart = Some(v),
             "counterweight" => spec.counterweight_offset_m = v,
             "ball" => spec.ball_radius_m = v,
             "sine" => spec.sine_radius_m = v,
@@ -82,6 +84,9 @@ fn main() {
     }
     if let Some(w) = warmstart_joints {
         rig.world.integration_parameters.warmstart_joints = w == 1;
+    }
+    if let Some(w) = warmstart {
+        rig.world.integration_parameters.warmstart_coefficient = w as f32;
     }
     if let Some(n) = stab {
         rig.world
@@ -209,11 +214,11 @@ fn main() {
                 "t {:.1}: θ phys {:?} ideal {:?}",
                 (k + 1) as f64 * dt,
                 phys.iter()
-                    .map(|v| (v * 1e3).round() / 1e3)
+                    .map(|v| (v * 1e6).round() / 1e6)
                     .collect::<Vec<_>>(),
                 ideal
                     .iter()
-                    .map(|v| (v * 1e3).round() / 1e3)
+                    .map(|v| (v * 1e6).round() / 1e6)
                     .collect::<Vec<_>>()
             );
             let forces: Vec<String> = arm
@@ -228,18 +233,15 @@ fn main() {
                 .map(|r| format!("{:.1}", r.slip_m_s * 1e3))
                 .collect();
             println!("  contact slips (mm/s): {}", slips.join(" "));
-            let springs: Vec<String> = world
-                .impulse_joints
+            let springs: Vec<String> = arm
+                .springs
                 .iter()
-                .filter_map(|(_, j)| {
-                    let m = j.data.motor(JointAxis::LinX)?;
-                    let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
-                    let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
-                    let x = (f2.translation - f1.translation).dot(f1.rotation * Vector::X);
+                .filter_map(|spring| {
+                    let x = spring.position_m(world)?;
                     Some(format!(
                         "{:.1}mm/{:.0}N",
                         x * 1e3,
-                        m.stiffness * (m.target_pos - x)
+                        spring.stiffness_n_m * (spring.rest_m - x)
                     ))
                 })
                 .collect();

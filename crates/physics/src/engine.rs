@@ -107,7 +107,7 @@ impl PhysicalEngine {
         };
         let mut arm = Arm::build(&mut world, &robot, &placement);
         platform.drive(&mut world, 0.0, 0.0);
-        arm.assemble(&mut world, ASSEMBLY_STEPS);
+        arm.assemble(&mut world, ASSEMBLY_STEPS, &mut platform.suspension);
         // The wheels rolled a little while the arm settled: hold where they are now.
         for servo in &mut platform.servos {
             servo.reset(&world);
@@ -556,7 +556,8 @@ impl Engine for PhysicalEngine {
             self.recenter();
             self.platform.step_servos(&mut self.world);
             self.arm.step_servos(&mut self.world);
-            self.arm.apply_springs(&mut self.world);
+            self.platform
+                .apply_springs(&mut self.world, &mut self.arm.springs);
             self.world.step();
             self.t_s += h;
             self.read_sensors();

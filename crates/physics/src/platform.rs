@@ -13,6 +13,7 @@
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
 use crate::servo::Servo;
+use crate::spring::PreloadSpring;
 use crate::world::{mass_properties, moving_body};
 use dnmm_mechanism::{PlatformBodies, PlatformSpec};
 use nalgebra::Vector3;
@@ -45,6 +46,8 @@ pub struct Platform {
     pub caster_colliders: [ColliderHandle; 2],
     /// The wheel servos (left, right), on `wheel_joints`.
     pub servos: [Servo; 2],
+    /// The wheels' suspension springs (left, right), on `wheel_joints`.
+    pub suspension: Vec<PreloadSpring>,
 }
 
 /// Stroke of each drive wheel's suspension either way from its level position (m).
@@ -138,7 +141,8 @@ impl Platform {
             InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
         let half_b = 0.5 * f32_of(spec.wheel_separation_m);
         let mut wheels = Vec::new();
-        for side in [1.0_f32, -1.0] {
+        let mut suspension = Vec::new();
+        for (side, name) in [(1.0_f32, "left"), (-1.0, "right")] {
             let local = Vector::new(0.0, side * half_b, 0.0);
             let wheel = world.insert_body(
                 moving_body()
@@ -175,15 +179,22 @@ impl Platform {
                 .motor_model(JointAxis::AngX, MotorModel::ForceBased)
                 .motor_velocity(JointAxis::AngX, 0.0, f32_of(spec.motor_gain_n_m_s))
                 .motor_max_force(JointAxis::AngX, f32_of(spec.motor_max_torque_n_m))
-                .motor_model(JointAxis::LinY, MotorModel::ForceBased)
-                .motor_position(
-                    JointAxis::LinY,
-                    -f32_of(spec.wheel_preload_n) / k,
-                    k,
-                    damping,
-                )
-                .limits(JointAxis::LinY, [-WHEEL_TRAVEL_M, WHEEL_TRAVEL_M])
                 .contacts_enabled(false),
+            );
+            // A motor: as a once-per-step force its damping on the 1.2 kg wheel would have
+            // to be taken semi-implicitly, which leaves under half of it.
+            suspension.push(
+                PreloadSpring::new(
+                    format!("{name} wheel suspension"),
+                    spec.wheel_preload_n,
+                    joint,
+                    JointAxis::LinY,
+                    k,
+                    -f32_of(spec.wheel_preload_n) / k,
+                    damping,
+                    WHEEL_TRAVEL_M,
+                )
+                .as_joint_motor(world),
             );
             wheels.push((wheel, collider, joint));
         }
@@ -238,6 +249,7 @@ impl Platform {
             casters: [casters[0].0, casters[1].0],
             caster_colliders: [casters[0].1, casters[1].1],
             servos,
+            suspension,
         }
     }
 
@@ -250,6 +262,12 @@ impl Platform {
             (v_m_s + omega_rad_s * half_b) / r,
         ];
         crate::servo::command_servos(&mut self.servos, world, &rates);
+    }
+
+    /// The suspension springs for the coming step, with `others` acting on the same bodies
+    /// (the arm's, some of which push on the chassis); call before every physics step.
+    pub fn apply_springs(&mut self, world: &mut PhysicsWorld, others: &mut [PreloadSpring]) {
+        crate::spring::apply(world, &mut [&mut self.suspension, others]);
     }
 
     /// One servo update of both wheel drives; call before every physics step.

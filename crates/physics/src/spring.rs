@@ -35,6 +35,8 @@ pub struct PreloadSpring {
     pub damping_n_s_m: f32,
     /// Travel each way from the mount's centre to its stops (m).
     pub travel_m: f32,
+    /// Where the spring's force comes from.
+    pub law: SpringLaw,
     /// Whether the stops are a limit row of the joint now.
     stops_armed: bool,
     /// The joint coordinate at the last step (m), for its rate.
@@ -65,9 +67,28 @@ impl PreloadSpring {
             rest_m,
             damping_n_s_m,
             travel_m,
+            law: SpringLaw::Force,
             stops_armed: false,
             last_m: None,
         }
+    }
+
+    /// The same spring as a position motor of its joint (one solver row, implicit in the
+    /// solver's substeps) instead of a force; its stops are still armed only when needed.
+    #[must_use]
+    pub fn as_joint_motor(mut self, world: &mut PhysicsWorld) -> Self {
+        if let Some(j) = world.impulse_joints.get_mut(self.joint, false) {
+            j.data
+                .set_motor_model(self.axis, MotorModel::ForceBased)
+                .set_motor_position(
+                    self.axis,
+                    self.rest_m,
+                    self.stiffness_n_m,
+                    self.damping_n_s_m,
+                );
+        }
+        self.law = SpringLaw::JointMotor;
+        self
     }
 
     /// The joint's coordinate along the spring's axis (m), `None` if the joint is gone.
@@ -84,6 +105,17 @@ impl PreloadSpring {
     pub fn stops_armed(&self) -> bool {
         self.stops_armed
     }
+}
+
+/// Where a spring's force comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpringLaw {
+    /// A force pair applied before every step.
+    Force,
+    /// A position motor of the joint, solved implicitly in every substep: for a spring whose
+    /// damping a once-per-step force cannot carry (a light part under a stiff, heavily loaded
+    /// spring).
+    JointMotor,
 }
 
 fn axis_component(v: Vector, axis: JointAxis) -> f32 {
@@ -140,9 +172,11 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
         };
         let damping =
             spring.damping_n_s_m / (1.0 + spring.damping_n_s_m * h * (inv_mass(b1) + inv_mass(b2)));
-        let force = axis_world * (spring.stiffness_n_m * (spring.rest_m - x) - damping * rate);
-        world.bodies[h2].add_force_at_point(force, point, false);
-        world.bodies[h1].add_force_at_point(-force, point, false);
+        if spring.law == SpringLaw::Force {
+            let force = axis_world * (spring.stiffness_n_m * (spring.rest_m - x) - damping * rate);
+            world.bodies[h2].add_force_at_point(force, point, false);
+            world.bodies[h1].add_force_at_point(-force, point, false);
+        }
         let reach = x.abs() + 2.0 * rate.abs() * h;
         let arm = if spring.stops_armed {
             reach > 0.25 * spring.travel_m

@@ -623,7 +623,14 @@ impl Arm {
     /// servos holding their angles, steps the world until the preload springs have pressed every
     /// wheel into its partner, then removes the clamps. Without it the springs' first push kicks
     /// the passive joints by tenths of a radian at t = 0. Run before the simulation clock starts.
-    pub fn assemble(&mut self, world: &mut PhysicsWorld, steps: usize) {
+    /// `others` are the scene's other springs (the platform's suspension), applied with the
+    /// arm's.
+    pub fn assemble(
+        &mut self,
+        world: &mut PhysicsWorld,
+        steps: usize,
+        others: &mut [PreloadSpring],
+    ) {
         self.drive(world, 0.0, 0.0);
         let mut clamps = Vec::new();
         for pair in self.links.windows(2) {
@@ -644,7 +651,7 @@ impl Arm {
         }
         for _ in 0..steps {
             self.step_servos(world);
-            self.apply_springs(world);
+            crate::spring::apply(world, &mut [&mut self.springs, others]);
             world.step();
         }
         for c in clamps {

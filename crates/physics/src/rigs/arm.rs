@@ -97,7 +97,7 @@ impl ArmRig {
                 joints_rad: q0_rad.to_vec(),
             },
         );
-        arm.assemble(&mut world, ASSEMBLY_STEPS);
+        arm.assemble(&mut world, ASSEMBLY_STEPS, &mut []);
         let geometry = ArmGeometry::new(robot.link_lengths_m().to_vec(), robot.gear_ratios())?;
         let physical_rad = arm.joint_angles(&world, base);
         let layout = robot.layout().clone();
