@@ -112,13 +112,6 @@ impl PhysicalEngine {
         for servo in &mut platform.servos {
             servo.reset(&world);
         }
-        // Mass properties are otherwise only filled in at the first step.
-        let PhysicsWorld {
-            bodies, colliders, ..
-        } = &mut world;
-        for (_, body) in bodies.iter_mut() {
-            body.recompute_mass_properties_from_colliders(colliders);
-        }
         let mut diagnostic_columns = vec![
             Diagnostic::new("roll", DiagnosticKind::Attitude),
             Diagnostic::new("pitch", DiagnosticKind::Attitude),

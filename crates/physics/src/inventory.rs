@@ -99,7 +99,7 @@ pub struct ContactEntry {
     pub hertz_pa: Option<(f64, f64)>,
 }
 
-/// A preload spring (a constant-target position motor on a mount).
+/// A preload spring on a mount (a force, or for the wheels' suspension a constant-target motor).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpringEntry {
     /// Its name.
@@ -265,25 +265,17 @@ impl PhysicalEngine {
                 [&NYLON, &CONCRETE],
             ));
         }
-        let stiffness_n_m = self.robot().spec().arm.spring_n_m;
-        let mut springs: Vec<SpringEntry> = self
+        let springs: Vec<SpringEntry> = self
             .arm
             .springs
             .iter()
+            .chain(&self.platform.suspension)
             .map(|spring| SpringEntry {
                 name: spring.name.clone(),
                 preload_n: spring.preload_n,
-                stiffness_n_m,
+                stiffness_n_m: f64::from(spring.stiffness_n_m),
             })
             .collect();
-        let platform = &self.robot().spec().platform;
-        for side in ["left", "right"] {
-            springs.push(SpringEntry {
-                name: format!("{side} wheel suspension"),
-                preload_n: platform.wheel_preload_n,
-                stiffness_n_m: platform.wheel_spring_n_m,
-            });
-        }
         Inventory {
             bodies,
             joints,

@@ -13,7 +13,7 @@
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::{f32_of, f64_of};
 use crate::servo::Servo;
-use crate::spring::PreloadSpring;
+use crate::spring::{PreloadSpring, SpringConstants};
 use crate::world::{mass_properties, moving_body};
 use dnmm_mechanism::{PlatformBodies, PlatformSpec};
 use nalgebra::Vector3;
@@ -189,10 +189,12 @@ impl Platform {
                     spec.wheel_preload_n,
                     joint,
                     JointAxis::LinY,
-                    k,
-                    -f32_of(spec.wheel_preload_n) / k,
-                    damping,
-                    WHEEL_TRAVEL_M,
+                    SpringConstants {
+                        stiffness_n_m: k,
+                        rest_m: -f32_of(spec.wheel_preload_n) / k,
+                        damping_n_s_m: damping,
+                        travel_m: WHEEL_TRAVEL_M,
+                    },
                 )
                 .as_joint_motor(world),
             );

@@ -1,17 +1,19 @@
 //! Preload springs and travel stops on the free axes of the mounts' joints.
 //!
 //! A spring acts between the two bodies of its joint along one free axis of the joint's frame:
-//! F = k (x_rest − x) − c ẋ, with x the joint's coordinate on that axis. It is applied as a pair
-//! of forces before every physics step, not as a motor row of the joint: a row costs the solver
-//! in every iteration of every substep, and a preload spring needs none, since its part sits
-//! against its partner and its force changes by millinewtons from one step to the next. The
-//! damping is taken semi-implicitly (divided by 1 + c h/m over the two bodies' masses), so it
-//! stays stable at any step h.
+//! F = k (x_rest − x) − c ẋ, with x the joint's coordinate on that axis and ẋ its change over
+//! the last step. It is applied as a pair of forces before every physics step, not as a motor
+//! row of the joint: a row costs the solver in every iteration of every substep, and a preload
+//! spring needs none, since its part sits against its partner and its force changes by
+//! millinewtons from one step to the next. The damping is taken semi-implicitly (divided by
+//! 1 + c h (1/m₁ + 1/m₂)), so that on its own it cannot reverse a part's motion in one step h.
 //!
-//! A mount's travel stop is a limit row only while its part is within reach of it (half its
-//! travel, or two steps at its present speed): like a contact, a stop acts only where the parts
-//! meet, so arming it early changes nothing, and a row that is armed all the time costs as much
-//! as a locked axis.
+//! A mount's travel stop is a limit row only while its part is within reach of it: past half
+//! its travel, or within twice the way its speed and its spring's push could carry it in a step
+//! were its partner gone; it is disarmed again inside a quarter of the travel, with three
+//! quarters out of that reach. Like a contact, a stop acts only where the
+//! parts meet, so arming it early changes nothing, and a row armed all the time costs as much as
+//! a locked axis.
 
 use rapier3d::prelude::*;
 
@@ -44,29 +46,32 @@ pub struct PreloadSpring {
 }
 
 impl PreloadSpring {
-    /// A spring on `joint`'s `axis` (a linear axis without a limit; the stops are armed when
-    /// needed).
+    /// A spring `law` on `joint`'s `axis` (a linear axis without a limit; the stops are armed
+    /// when needed), pushing with `preload_n` at the mount's centre.
+    ///
+    /// # Panics
+    /// If `axis` is angular.
     #[must_use]
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         name: String,
         preload_n: f64,
         joint: ImpulseJointHandle,
         axis: JointAxis,
-        stiffness_n_m: f32,
-        rest_m: f32,
-        damping_n_s_m: f32,
-        travel_m: f32,
+        law: SpringConstants,
     ) -> Self {
+        assert!(
+            matches!(axis, JointAxis::LinX | JointAxis::LinY | JointAxis::LinZ),
+            "a preload spring acts along a linear axis, not {axis:?}"
+        );
         Self {
             name,
             preload_n,
             joint,
             axis,
-            stiffness_n_m,
-            rest_m,
-            damping_n_s_m,
-            travel_m,
+            stiffness_n_m: law.stiffness_n_m,
+            rest_m: law.rest_m,
+            damping_n_s_m: law.damping_n_s_m,
+            travel_m: law.travel_m,
             law: SpringLaw::Force,
             stops_armed: false,
             last_m: None,
@@ -107,6 +112,19 @@ impl PreloadSpring {
     }
 }
 
+/// A spring's constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringConstants {
+    /// Stiffness (N/m).
+    pub stiffness_n_m: f32,
+    /// Joint coordinate at which its force vanishes (m).
+    pub rest_m: f32,
+    /// Damping (N·s/m).
+    pub damping_n_s_m: f32,
+    /// Travel each way to the stops (m).
+    pub travel_m: f32,
+}
+
 /// Where a spring's force comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SpringLaw {
@@ -134,9 +152,10 @@ fn unit(axis: JointAxis) -> Vector {
     }
 }
 
-/// Applies every spring of `groups` for the coming step and arms or disarms their stops.
-/// Replaces the user forces of the bodies the springs act on (nothing else in the scene adds
-/// user forces).
+/// Applies every spring of `groups` for the coming step and arms or disarms their stops. Call it
+/// once before every step with all the scene's springs: it replaces the user forces of the
+/// bodies they act on (nothing else in the scene adds user forces), so a spring left out of a
+/// call loses its force, and a second call in a step reads no motion and loses the damping.
 pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
     let h = world.integration_parameters.dt;
     for spring in groups.iter().flat_map(|g| g.iter()) {
@@ -158,7 +177,8 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
         let f2 = *b2.position() * j.data.local_frame2;
         let x = axis_component((f1.inverse() * f2).translation, spring.axis);
         let axis_world = f1.rotation * unit(spring.axis);
-        let point = f2.translation;
+        // Rapier moves body 1's anchor to body 2's along the free axes: the pair acts there.
+        let anchor_world = f2.translation;
         // The rate the poses moved at: Rapier's velocities are those of its last relaxation
         // pass, which for a part pressed against its partner jitter by tenths of a m/s.
         let rate = spring.last_m.map_or(0.0, |last| (x - last) / h);
@@ -170,27 +190,33 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
                 0.0
             }
         };
-        let damping =
-            spring.damping_n_s_m / (1.0 + spring.damping_n_s_m * h * (inv_mass(b1) + inv_mass(b2)));
+        let inv_mass_sum = inv_mass(b1) + inv_mass(b2);
+        let damping = spring.damping_n_s_m / (1.0 + spring.damping_n_s_m * h * inv_mass_sum);
+        let force_n = spring.stiffness_n_m * (spring.rest_m - x) - damping * rate;
         if spring.law == SpringLaw::Force {
-            let force = axis_world * (spring.stiffness_n_m * (spring.rest_m - x) - damping * rate);
-            world.bodies[h2].add_force_at_point(force, point, false);
-            world.bodies[h1].add_force_at_point(-force, point, false);
+            let force = axis_world * force_n;
+            world.bodies[h2].add_force_at_point(force, anchor_world, false);
+            world.bodies[h1].add_force_at_point(-force, anchor_world, false);
         }
-        let reach = x.abs() + 2.0 * rate.abs() * h;
-        let arm = if spring.stops_armed {
-            reach > 0.25 * spring.travel_m
+        // Twice the way its speed and its spring could carry the part in the coming step, were
+        // its partner gone.
+        let reach = x.abs() + 2.0 * h * (rate.abs() + h * force_n.abs() * inv_mass_sum);
+        let travel = spring.travel_m;
+        let armed_next = if spring.stops_armed {
+            x.abs() > 0.25 * travel || reach > 0.75 * travel
         } else {
-            reach > 0.5 * spring.travel_m
+            x.abs() > 0.5 * travel || reach > travel
         };
-        if arm != spring.stops_armed {
-            spring.stops_armed = arm;
+        if armed_next != spring.stops_armed {
+            spring.stops_armed = armed_next;
             if let Some(j) = world.impulse_joints.get_mut(spring.joint, true) {
-                if arm {
+                if armed_next {
                     j.data
                         .set_limits(spring.axis, [-spring.travel_m, spring.travel_m]);
                 } else {
                     j.data.limit_axes.remove(spring.axis.into());
+                    // No stale impulse to warm-start the row when it is armed again.
+                    j.data.limits[spring.axis as usize].impulse = 0.0;
                 }
             }
         }

@@ -46,6 +46,17 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
     world
 }
 
+/// Fills in every body's mass properties from its colliders and its own additional mass, which
+/// Rapier otherwise does only at the first step.
+pub fn fill_mass_properties(world: &mut PhysicsWorld) {
+    let PhysicsWorld {
+        bodies, colliders, ..
+    } = world;
+    for (_, body) in bodies.iter_mut() {
+        body.recompute_mass_properties_from_colliders(colliders);
+    }
+}
+
 /// A dynamic body without Rapier's spin cap (π/4 per step, 785 rad/s at 1 ms: a device for its
 /// continuous collision detection, which the scene does not use), so that the guard's spin
 /// bound, which reports, is the only one.

@@ -1,12 +1,16 @@
-//! The preload springs and travel stops of `dnmm_physics::spring`, on a one-part stand: a
-//! spring is applied as a force, so its law (k, rest position, damping) and its stops are code of
-//! ours and not Rapier's; these check that a part hangs where the spring's law says and that a
-//! stop, armed only near the end of the travel, still holds a part thrown at it.
+//! The preload springs and travel stops of `dnmm_physics::spring`: a spring is applied as a
+//! force, so its law (k, rest position, damping) and its stops are code of ours and not
+//! Rapier's. On a one-part stand these check that a part hangs where the spring's law says and
+//! that a stop, armed only near the end of the travel, still holds a part thrown at it; between
+//! two free bodies, that the pair of forces leaves their momentum alone; in the robot, that every
+//! spring is damped as its part needs and that no stop is armed at rest.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
-use dnmm_mechanism::{Guard, SolverSettings};
-use dnmm_physics::spring::{self, PreloadSpring};
+use dnmm_control::PlatformPose;
+use dnmm_mechanism::{Guard, Mount, PhysicalSpec, Robot, SolverSettings};
+use dnmm_physics::engine::PhysicalEngine;
+use dnmm_physics::spring::{self, PreloadSpring, SpringConstants};
 use dnmm_physics::world::{moving_body, new_world, sphere_mass};
 use rapier3d::prelude::*;
 
@@ -38,10 +42,12 @@ fn stand(rest_m: f32, travel_m: f32) -> (PhysicsWorld, PreloadSpring, RigidBodyH
         0.0,
         joint,
         JointAxis::LinX,
-        k,
-        rest_m,
-        2.0 * (k * 0.2_f32).sqrt(),
-        travel_m,
+        SpringConstants {
+            stiffness_n_m: k,
+            rest_m,
+            damping_n_s_m: 2.0 * (k * 0.2_f32).sqrt(),
+            travel_m,
+        },
     );
     (world, spring, part)
 }
@@ -79,4 +85,95 @@ fn a_stop_armed_near_its_end_holds_a_part_thrown_at_it() {
     assert!(highest_m < 0.002 + 2e-4, "{highest_m}");
     assert!((spring.position_m(&world).unwrap() - 0.002).abs() < 1e-4);
     assert!(world.bodies[part].linvel().length() < 1e-2);
+}
+
+#[test]
+fn a_spring_between_two_free_bodies_leaves_their_momentum_alone() {
+    let mut world = new_world(&SolverSettings::default(), [0.0; 3], &Guard::default());
+    let heavy = world.insert_body(
+        moving_body()
+            .translation(Vector::new(0.3, 0.2, 1.0))
+            .rotation(Vector::new(0.2, -0.4, 0.7))
+            .linvel(Vector::new(0.1, 0.0, -0.05))
+            .additional_mass_properties(sphere_mass(2.0, 0.05)),
+    );
+    let light = world.insert_body(
+        moving_body()
+            .translation(Vector::new(0.3, 0.2, 1.0))
+            .additional_mass_properties(sphere_mass(0.2, 0.02)),
+    );
+    let frame = Pose::from_parts(Vector::new(0.05, 0.0, 0.0), Rotation::IDENTITY);
+    let joint = world.insert_impulse_joint(
+        heavy,
+        light,
+        GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+            .local_frame1(frame)
+            .local_frame2(Pose::IDENTITY)
+            .contacts_enabled(false),
+    );
+    let mut spring = PreloadSpring::new(
+        "test spring".into(),
+        0.0,
+        joint,
+        JointAxis::LinX,
+        SpringConstants {
+            stiffness_n_m: 2000.0,
+            rest_m: 0.004,
+            damping_n_s_m: 40.0,
+            travel_m: 0.01,
+        },
+    );
+    dnmm_physics::world::fill_mass_properties(&mut world);
+    let momentum = |w: &PhysicsWorld| {
+        let b = [&w.bodies[heavy], &w.bodies[light]];
+        b[0].linvel() * b[0].mass() + b[1].linvel() * b[1].mass()
+    };
+    let before = momentum(&world);
+    run(&mut world, &mut spring, 400);
+    let after = momentum(&world);
+    let x = spring.position_m(&world).unwrap();
+    println!("momentum {before:?} → {after:?}; the spring settled at {x:.6} m of 0.004");
+    assert!((after - before).length() < 1e-4, "{before:?} {after:?}");
+    // The light part's own inertia keeps it a little short of the spring's rest under rotation.
+    assert!((x - 0.004).abs() < 2e-4, "{x}");
+}
+
+#[test]
+fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest() {
+    let mount = Mount {
+        forward_m: 0.0,
+        height_m: 1.7,
+    };
+    let robot = Robot::new(PhysicalSpec::default(), vec![0.65, 0.65, 0.2], mount).unwrap();
+    let engine =
+        PhysicalEngine::new(robot, PlatformPose::default(), &[0.3, 0.6732, -1.047]).unwrap();
+    let springs = engine.arm.springs.iter().chain(&engine.platform.suspension);
+    for spring in springs {
+        let part_kg = engine
+            .arm
+            .bodies
+            .iter()
+            .find(|b| spring.name == b.name || spring.name == format!("{} spring", b.name))
+            .map_or(f64::NAN, |b| b.part.mass_model().mass_kg);
+        println!(
+            "{}: {:.1} N·s/m ({part_kg:.3} kg), stops {}",
+            spring.name,
+            spring.damping_n_s_m,
+            if spring.stops_armed() {
+                "armed"
+            } else {
+                "clear"
+            }
+        );
+        assert!(spring.damping_n_s_m > 0.0, "{}", spring.name);
+        if part_kg.is_finite() {
+            let critical = 2.0 * (f64::from(spring.stiffness_n_m) * part_kg).sqrt();
+            assert!(
+                (f64::from(spring.damping_n_s_m) / critical - 1.0).abs() < 1e-3,
+                "{}",
+                spring.name
+            );
+        }
+        assert!(!spring.stops_armed(), "{}", spring.name);
+    }
 }

@@ -6,6 +6,7 @@ use crate::convert::f32_of;
 use crate::convert::{from_rapier_pose, to_rapier};
 use crate::platform::arm_structure_groups;
 use crate::servo::Servo;
+use crate::spring::SpringConstants;
 use crate::world::{mass_properties, moving_body};
 use dnmm_mechanism::mass::{PartBody, Shape};
 use dnmm_mechanism::{ArmSpec, Robot};
@@ -106,13 +107,15 @@ impl Builder<'_> {
         )
     }
 
-    /// A joint from `link` to `child` at `center_link` whose frame is `basis`: `locked` axes are
-    /// fixed, and along the frame's x a spring named `name` pushes with `force_n` (its rest
-    /// position lies past the touching position), travel limited to ±`travel_m`.
+    /// A joint from `link` to `child` (the part `carried`) at `center_link` whose frame is
+    /// `basis`: `locked` axes are fixed, and along the frame's x a spring named `name` pushes
+    /// with `force_n` (its rest position lies past the touching position), travel limited to
+    /// ±`travel_m`.
     #[allow(clippy::too_many_arguments)]
     fn spring_joint(
         &mut self,
         name: String,
+        carried: &PartBody,
         link: RigidBodyHandle,
         child: RigidBodyHandle,
         center_link: Vector3<f64>,
@@ -122,7 +125,8 @@ impl Builder<'_> {
         travel_m: f32,
     ) -> PreloadSpring {
         let k = f32_of(self.spec.spring_n_m);
-        let kg = self.world.bodies[child].mass();
+        // From the part: the body's own mass is filled in only at the first step.
+        let kg = f32_of(carried.mass_model().mass_kg);
         let damping = 2.0 * f32_of(SPRING_DAMPING_RATIO) * (k * kg).sqrt();
         let joint = GenericJointBuilder::new(locked)
             .local_frame1(pose_of(&Isometry3::from_parts(
@@ -140,10 +144,12 @@ impl Builder<'_> {
             force_n.abs(),
             joint,
             JointAxis::LinX,
-            k,
-            f32_of(force_n) / k,
-            damping,
-            travel_m,
+            SpringConstants {
+                stiffness_n_m: k,
+                rest_m: f32_of(force_n) / k,
+                damping_n_s_m: damping,
+                travel_m,
+            },
         )
     }
 
@@ -166,6 +172,7 @@ impl Builder<'_> {
             });
         let spring = self.spring_joint(
             part.name.clone(),
+            part,
             link,
             mount,
             center_link,
@@ -229,6 +236,7 @@ impl Builder<'_> {
         let body = self.body(part, &pose);
         let spring = self.spring_joint(
             format!("{} spring", part.name),
+            part,
             link,
             body,
             center_link,
@@ -631,6 +639,9 @@ impl Arm {
         steps: usize,
         others: &mut [PreloadSpring],
     ) {
+        // A spring's force turns a body about its centre of mass, which Rapier fills in only at
+        // the first step: until then it sits at the world's origin.
+        crate::world::fill_mass_properties(world);
         self.drive(world, 0.0, 0.0);
         let mut clamps = Vec::new();
         for pair in self.links.windows(2) {
