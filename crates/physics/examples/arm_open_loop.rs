@@ -238,11 +238,7 @@ fn main() {
                 .iter()
                 .filter_map(|spring| {
                     let x = spring.position_m(world)?;
-                    Some(format!(
-                        "{:.1}mm/{:.0}N",
-                        x * 1e3,
-                        spring.stiffness_n_m * (spring.rest_m - x)
-                    ))
+                    Some(format!("{:.1}mm/{:.0}N", x * 1e3, spring.elastic_n(x)))
                 })
                 .collect();
             println!("  spring travel/force: {}", springs.join(" "));

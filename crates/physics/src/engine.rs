@@ -549,8 +549,10 @@ impl Engine for PhysicalEngine {
             self.recenter();
             self.platform.step_servos(&mut self.world);
             self.arm.step_servos(&mut self.world);
-            self.platform
-                .apply_springs(&mut self.world, &mut self.arm.springs);
+            crate::spring::apply(
+                &mut self.world,
+                &mut [&mut self.arm.springs, &mut self.platform.suspension],
+            );
             self.world.step();
             self.t_s += h;
             self.read_sensors();

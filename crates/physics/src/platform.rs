@@ -266,10 +266,10 @@ impl Platform {
         crate::servo::command_servos(&mut self.servos, world, &rates);
     }
 
-    /// The suspension springs for the coming step, with `others` acting on the same bodies
-    /// (the arm's, some of which push on the chassis); call before every physics step.
-    pub fn apply_springs(&mut self, world: &mut PhysicsWorld, others: &mut [PreloadSpring]) {
-        crate::spring::apply(world, &mut [&mut self.suspension, others]);
+    /// The suspension springs for the coming step of a platform alone; call before every
+    /// physics step (with an arm on it, [`crate::spring::apply`] takes both sets at once).
+    pub fn apply_springs(&mut self, world: &mut PhysicsWorld) {
+        crate::spring::apply(world, &mut [&mut self.suspension]);
     }
 
     /// One servo update of both wheel drives; call before every physics step.

@@ -28,15 +28,8 @@ pub struct PreloadSpring {
     pub joint: ImpulseJointHandle,
     /// The joint's free axis the spring acts along (a linear one).
     pub axis: JointAxis,
-    /// Stiffness (N/m).
-    pub stiffness_n_m: f32,
-    /// Joint coordinate at which the spring's force vanishes (m): past the touching position,
-    /// so at touch it pushes with its preload.
-    pub rest_m: f32,
-    /// Damping (N·s/m).
-    pub damping_n_s_m: f32,
-    /// Travel each way from the mount's centre to its stops (m).
-    pub travel_m: f32,
+    /// Its stiffness, rest position, damping and travel.
+    pub constants: SpringConstants,
     /// Where the spring's force comes from.
     pub law: SpringLaw,
     /// Whether the stops are a limit row of the joint now.
@@ -46,7 +39,7 @@ pub struct PreloadSpring {
 }
 
 impl PreloadSpring {
-    /// A spring `law` on `joint`'s `axis` (a linear axis without a limit; the stops are armed
+    /// A spring of `constants` on `joint`'s `axis` (a linear axis without a limit; the stops are armed
     /// when needed), pushing with `preload_n` at the mount's centre.
     ///
     /// # Panics
@@ -57,7 +50,7 @@ impl PreloadSpring {
         preload_n: f64,
         joint: ImpulseJointHandle,
         axis: JointAxis,
-        law: SpringConstants,
+        constants: SpringConstants,
     ) -> Self {
         assert!(
             matches!(axis, JointAxis::LinX | JointAxis::LinY | JointAxis::LinZ),
@@ -68,10 +61,7 @@ impl PreloadSpring {
             preload_n,
             joint,
             axis,
-            stiffness_n_m: law.stiffness_n_m,
-            rest_m: law.rest_m,
-            damping_n_s_m: law.damping_n_s_m,
-            travel_m: law.travel_m,
+            constants,
             law: SpringLaw::Force,
             stops_armed: false,
             last_m: None,
@@ -82,15 +72,11 @@ impl PreloadSpring {
     /// solver's substeps) instead of a force; its stops are still armed only when needed.
     #[must_use]
     pub fn as_joint_motor(mut self, world: &mut PhysicsWorld) -> Self {
+        let c = self.constants;
         if let Some(j) = world.impulse_joints.get_mut(self.joint, false) {
             j.data
                 .set_motor_model(self.axis, MotorModel::ForceBased)
-                .set_motor_position(
-                    self.axis,
-                    self.rest_m,
-                    self.stiffness_n_m,
-                    self.damping_n_s_m,
-                );
+                .set_motor_position(self.axis, c.rest_m, c.stiffness_n_m, c.damping_n_s_m);
         }
         self.law = SpringLaw::JointMotor;
         self
@@ -99,10 +85,15 @@ impl PreloadSpring {
     /// The joint's coordinate along the spring's axis (m), `None` if the joint is gone.
     #[must_use]
     pub fn position_m(&self, world: &PhysicsWorld) -> Option<f32> {
-        let j = world.impulse_joints.get(self.joint)?;
-        let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
-        let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
+        let (_, f1, f2) = joint_frames(world, self.joint)?;
         Some(axis_component((f1.inverse() * f2).translation, self.axis))
+    }
+
+    /// The spring's elastic force at joint coordinate `x_m` (N, on the second body along the
+    /// axis), without its damping.
+    #[must_use]
+    pub fn elastic_n(&self, x_m: f32) -> f32 {
+        self.constants.stiffness_n_m * (self.constants.rest_m - x_m)
     }
 
     /// Whether the stops are a limit row of the joint now.
@@ -134,6 +125,17 @@ pub enum SpringLaw {
     /// damping a once-per-step force cannot carry (a light part under a stiff, heavily loaded
     /// spring).
     JointMotor,
+}
+
+/// A joint's two bodies and its two frames in the world.
+fn joint_frames(
+    world: &PhysicsWorld,
+    joint: ImpulseJointHandle,
+) -> Option<([RigidBodyHandle; 2], Pose, Pose)> {
+    let j = world.impulse_joints.get(joint)?;
+    let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
+    let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
+    Some(([j.body1(), j.body2()], f1, f2))
 }
 
 fn axis_component(v: Vector, axis: JointAxis) -> f32 {
@@ -168,13 +170,10 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
         }
     }
     for spring in groups.iter_mut().flat_map(|g| g.iter_mut()) {
-        let Some(j) = world.impulse_joints.get(spring.joint) else {
+        let Some(([h1, h2], f1, f2)) = joint_frames(world, spring.joint) else {
             continue;
         };
-        let [h1, h2] = [j.body1(), j.body2()];
         let (b1, b2) = (&world.bodies[h1], &world.bodies[h2]);
-        let f1 = *b1.position() * j.data.local_frame1;
-        let f2 = *b2.position() * j.data.local_frame2;
         let x = axis_component((f1.inverse() * f2).translation, spring.axis);
         let axis_world = f1.rotation * unit(spring.axis);
         // Rapier moves body 1's anchor to body 2's along the free axes: the pair acts there.
@@ -191,8 +190,8 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
             }
         };
         let inv_mass_sum = inv_mass(b1) + inv_mass(b2);
-        let damping = spring.damping_n_s_m / (1.0 + spring.damping_n_s_m * h * inv_mass_sum);
-        let force_n = spring.stiffness_n_m * (spring.rest_m - x) - damping * rate;
+        let c = spring.constants.damping_n_s_m;
+        let force_n = spring.elastic_n(x) - c / (1.0 + c * h * inv_mass_sum) * rate;
         if spring.law == SpringLaw::Force {
             let force = axis_world * force_n;
             world.bodies[h2].add_force_at_point(force, anchor_world, false);
@@ -201,7 +200,7 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
         // Twice the way its speed and its spring could carry the part in the coming step, were
         // its partner gone.
         let reach = x.abs() + 2.0 * h * (rate.abs() + h * force_n.abs() * inv_mass_sum);
-        let travel = spring.travel_m;
+        let travel = spring.constants.travel_m;
         let armed_next = if spring.stops_armed {
             x.abs() > 0.25 * travel || reach > 0.75 * travel
         } else {
@@ -211,8 +210,7 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
             spring.stops_armed = armed_next;
             if let Some(j) = world.impulse_joints.get_mut(spring.joint, true) {
                 if armed_next {
-                    j.data
-                        .set_limits(spring.axis, [-spring.travel_m, spring.travel_m]);
+                    j.data.set_limits(spring.axis, [-travel, travel]);
                 } else {
                     j.data.limit_axes.remove(spring.axis.into());
                     // No stale impulse to warm-start the row when it is armed again.

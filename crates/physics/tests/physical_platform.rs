@@ -46,7 +46,7 @@ fn circles(name: &str, settings: &SolverSettings) {
             (Vec::new(), 0.0_f64, 0.0_f64, 0.3);
         for k in 1..=((2.0 * std::f64::consts::TAU / omega.abs()) / dt) as usize {
             platform.step_servos(&mut world);
-            platform.apply_springs(&mut world, &mut []);
+            platform.apply_springs(&mut world);
             world.step();
             let [x, y, th] = platform.pose(&world, theta);
             theta = th;

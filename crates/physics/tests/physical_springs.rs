@@ -158,18 +158,18 @@ fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest
         println!(
             "{}: {:.1} N·s/m ({part_kg:.3} kg), stops {}",
             spring.name,
-            spring.damping_n_s_m,
+            spring.constants.damping_n_s_m,
             if spring.stops_armed() {
                 "armed"
             } else {
                 "clear"
             }
         );
-        assert!(spring.damping_n_s_m > 0.0, "{}", spring.name);
+        assert!(spring.constants.damping_n_s_m > 0.0, "{}", spring.name);
         if part_kg.is_finite() {
-            let critical = 2.0 * (f64::from(spring.stiffness_n_m) * part_kg).sqrt();
+            let critical = 2.0 * (f64::from(spring.constants.stiffness_n_m) * part_kg).sqrt();
             assert!(
-                (f64::from(spring.damping_n_s_m) / critical - 1.0).abs() < 1e-3,
+                (f64::from(spring.constants.damping_n_s_m) / critical - 1.0).abs() < 1e-3,
                 "{}",
                 spring.name
             );

@@ -173,7 +173,7 @@ impl Arm {
             .map(|spring| {
                 spring
                     .position_m(world)
-                    .map_or(f64::NAN, |x| f64_of(x / spring.travel_m))
+                    .map_or(f64::NAN, |x| f64_of(x / spring.constants.travel_m))
             })
             .collect()
     }
