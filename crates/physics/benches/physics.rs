@@ -5,41 +5,9 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dnmm_control::{ArmInput, Command, PlatformPose, PlatformVelocity};
 use dnmm_engine::Engine;
-use dnmm_mechanism::{Guard, Mount, PhysicalSpec, Robot, SolverSettings};
-use dnmm_physics::engine::PhysicalEngine;
-
-fn robot(solver: SolverSettings) -> PhysicalEngine {
-    let spec = PhysicalSpec {
-        solver,
-        guard: Guard {
-            max_speed_m_s: 1e4,
-            max_spin_rad_s: 1e6,
-            max_penetration_m: 1.0,
-        },
-        ..PhysicalSpec::default()
-    };
-    // The built-in scenarios' mount: on the mast, clear of the chassis and the floor.
-    let mount = Mount {
-        forward_m: 0.0,
-        height_m: 1.7,
-    };
-    let robot = Robot::new(spec, vec![0.65, 0.65, 0.2], mount).unwrap();
-    let mut engine =
-        PhysicalEngine::new(robot, PlatformPose::default(), &[0.3, 0.6732, -1.047]).unwrap();
-    engine.actuate(&Command {
-        platform: PlatformVelocity {
-            v_m_s: 1.0,
-            omega_rad_s: 0.3,
-        },
-        arm: ArmInput {
-            u1_rad_s: 0.3,
-            u2_rad_s: 1.0,
-        },
-    });
-    engine
-}
+use dnmm_mechanism::SolverSettings;
+use dnmm_physics::rigs::robot::driven_robot;
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("robot-step");
@@ -71,7 +39,7 @@ fn bench(c: &mut Criterion) {
             settings.substeps,
             settings.pgs_iterations
         );
-        let mut engine = robot(settings);
+        let mut engine = driven_robot(settings).unwrap();
         group.bench_function(&label, |b| b.iter(|| engine.step(1e-3)));
     }
     group.finish();

@@ -51,8 +51,9 @@ struct Builder<'w> {
 }
 
 impl Builder<'_> {
-    /// Inserts a joint of the mechanism. Impulse joints: Rapier's multibody (reduced
-    /// coordinate) joints were tried and lost the motors' hold (measured: the arm fell away).
+    /// Inserts a joint of the mechanism. Impulse joints: as one multibody from link 1 down
+    /// (reduced coordinates, 24 of them) the arm cost four times as much per step, most of it
+    /// in the dense mass matrix Rapier rebuilds every substep, and its gears slipped.
     fn joint(
         &mut self,
         parent: RigidBodyHandle,
