@@ -1,105 +1,133 @@
-//! Accuracy against cost of the physical engine, one solver setting per row:
+//! Accuracy against cost of the physical engine at 1 ms steps, one solver setting per row:
 //! `cargo run --release -p dnmm-physics --example accuracy_cost -- [SUBSTEPSxPGS[xSTAB] ...]`
-//! (default: the default setting; `dt=…` in seconds applies to every row).
+//! (default: the default setting).
 //!
 //! Each row gives what the arm's fidelity tests measure at that setting — the open-loop RMS
 //! joint-angle difference with gravity on and off, and the worst rolling stage over the stage
 //! test's poses (θ1 = 0.3, 0.6, 1.0 rad, u2 = ±1 rad/s) — beside the cost of 1 ms of simulated
-//! time of the whole robot driven as in `cargo bench -p dnmm-physics` (median of five 0.4 s
-//! blocks after 0.2 s of warm-up). The closed-loop columns of the table in
-//! `docs/physical-robot.md` come from `.ci/accuracy-cost`, which runs this first.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+//! time of the whole robot driven as in `cargo bench -p dnmm-physics`. The costs are timed
+//! first, all settings in turns (nine rounds of 0.2 s each after 0.2 s of warm-up, the median
+//! per setting), so that a machine's drift over minutes falls on every row alike. The
+//! closed-loop columns of the table in `docs/physical-robot.md` come from `.ci/accuracy-cost`,
+//! which runs this first.
+#![allow(missing_docs)]
 
 use dnmm_engine::Engine;
 use dnmm_mechanism::{ArmSpec, SolverSettings};
+use dnmm_physics::engine::PhysicalEngine;
 use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
-use dnmm_physics::rigs::robot::driven_robot;
+use dnmm_physics::rigs::robot::{LINK_LENGTHS_M, driven_robot};
 use std::time::Instant;
 
-const LINKS_M: [f64; 3] = [0.65, 0.65, 0.2];
+const WARM_UP_MS: usize = 200;
+const BLOCK_MS: usize = 200;
+const ROUNDS: usize = 9;
 
-fn parse(arg: &str, dt_s: f64) -> Result<SolverSettings, String> {
-    let n: Vec<usize> = arg
-        .split('x')
-        .map(|p| {
-            p.parse()
-                .map_err(|_| format!("not SUBSTEPSxPGS[xSTAB]: {arg}"))
-        })
-        .collect::<Result<_, _>>()?;
-    let d = SolverSettings::default();
-    match n[..] {
-        [substeps, pgs, ref stab @ ..] if stab.len() <= 1 && substeps > 0 && pgs > 0 => {
-            Ok(SolverSettings {
-                dt_s,
-                substeps,
-                pgs_iterations: pgs,
-                stabilization_iterations: stab
-                    .first()
-                    .copied()
-                    .unwrap_or(d.stabilization_iterations),
-                ..d
-            })
-        }
-        _ => Err(format!(
-            "not SUBSTEPSxPGS[xSTAB] with positive counts: {arg}"
-        )),
+fn fail(message: &str) -> ! {
+    eprintln!("accuracy_cost: {message}");
+    std::process::exit(2)
+}
+
+/// `SUBSTEPSxPGS[xSTAB]`, each count checked by the mechanism's own validation.
+fn parse(arg: &str) -> Result<SolverSettings, String> {
+    let fields = ["substeps", "pgs_iterations", "stabilization_iterations"];
+    let parts: Vec<&str> = arg.split('x').collect();
+    if !(2..=3).contains(&parts.len()) {
+        return Err(format!("{arg}: not SUBSTEPSxPGS[xSTAB]"));
     }
-}
-
-fn cost_us_per_ms(settings: SolverSettings) -> f64 {
-    let mut engine = driven_robot(settings).expect("settings validated");
-    let run = |engine: &mut dnmm_physics::engine::PhysicalEngine, ms: usize| {
-        let t0 = Instant::now();
-        for _ in 0..ms {
-            engine.step(1e-3).expect("the driven robot runs");
-        }
-        t0.elapsed().as_secs_f64() * 1e6 / ms as f64
+    let mut counts = [0_usize; 3];
+    for (i, part) in parts.iter().enumerate() {
+        counts[i] = part
+            .parse()
+            .map_err(|_| format!("{arg}: solver.{} = {part:?}: not a count", fields[i]))?;
+    }
+    let d = SolverSettings::default();
+    let settings = SolverSettings {
+        substeps: counts[0],
+        pgs_iterations: counts[1],
+        stabilization_iterations: if parts.len() == 3 {
+            counts[2]
+        } else {
+            d.stabilization_iterations
+        },
+        ..d
     };
-    run(&mut engine, 200);
-    let mut blocks: Vec<f64> = (0..5).map(|_| run(&mut engine, 400)).collect();
-    blocks.sort_by(f64::total_cmp);
-    blocks[2]
+    driven_robot(settings)
+        .map(|_| settings)
+        .map_err(|e| format!("{arg}: {e}"))
 }
 
-fn open_loop_deg(settings: &SolverSettings, gravity_m_s2: f64) -> Vec<f64> {
+/// Wall time per simulated ms of `ms` ms (µs).
+fn time_block(engine: &mut PhysicalEngine, ms: usize) -> Result<f64, String> {
+    let t0 = Instant::now();
+    for _ in 0..ms {
+        engine
+            .step(1e-3)
+            .map_err(|e| format!("the driven robot stopped: {e}"))?;
+    }
+    Ok(t0.elapsed().as_secs_f64() * 1e6 / ms as f64)
+}
+
+/// Median cost per simulated ms of each setting (µs), all timed in turns.
+fn costs_us_per_ms(settings: &[SolverSettings]) -> Result<Vec<f64>, String> {
+    let mut engines = Vec::with_capacity(settings.len());
+    for s in settings {
+        let mut engine = driven_robot(*s).map_err(|e| e.to_string())?;
+        time_block(&mut engine, WARM_UP_MS)?;
+        engines.push(engine);
+    }
+    let mut blocks = vec![Vec::with_capacity(ROUNDS); settings.len()];
+    for _ in 0..ROUNDS {
+        for (engine, b) in engines.iter_mut().zip(&mut blocks) {
+            b.push(time_block(engine, BLOCK_MS)?);
+        }
+    }
+    Ok(blocks
+        .into_iter()
+        .map(|mut b| {
+            b.sort_by(f64::total_cmp);
+            b[ROUNDS / 2]
+        })
+        .collect())
+}
+
+fn open_loop_deg(settings: &SolverSettings, gravity_m_s2: f64) -> Result<Vec<f64>, String> {
     let q0 = [0.3, 0.6732, -std::f64::consts::FRAC_PI_3];
     let mut rig = ArmRig::new(
         ArmSpec::default(),
-        LINKS_M.to_vec(),
+        LINK_LENGTHS_M.to_vec(),
         settings,
         gravity_m_s2,
         &q0,
     )
-    .expect("the default arm");
-    rig.rms_difference_rad(10.0, sine_inputs)
+    .map_err(|e| e.to_string())?;
+    Ok(rig
+        .rms_difference_rad(10.0, sine_inputs)
         .iter()
         .map(|r| r.to_degrees())
-        .collect()
+        .collect())
 }
 
-fn worst_stage_percent(settings: &SolverSettings) -> f64 {
+fn worst_stage_percent(settings: &SolverSettings) -> Result<f64, String> {
     let mut worst = 0.0_f64;
     for q1 in [0.3, 0.6, 1.0] {
         for u2 in [1.0, -1.0] {
             let mut rig = ArmRig::new(
                 ArmSpec::default(),
-                LINKS_M.to_vec(),
+                LINK_LENGTHS_M.to_vec(),
                 settings,
                 9.81,
                 &[q1, 0.7, -1.0],
             )
-            .expect("the default arm");
+            .map_err(|e| e.to_string())?;
             for s in rig.stage_ratios(0.5, 2.0, u2) {
-                // A NaN (a part that stopped) counts as the worst.
-                worst = worst.max(if s.error().is_finite() {
-                    100.0 * s.error().abs()
-                } else {
-                    f64::INFINITY
-                });
+                // A part that stopped reads NaN: the worst.
+                let e = 100.0 * s.error().abs();
+                worst = worst.max(if e.is_nan() { f64::INFINITY } else { e });
             }
         }
     }
-    worst
+    Ok(worst)
 }
 
 fn degrees(v: &[f64]) -> String {
@@ -110,65 +138,49 @@ fn degrees(v: &[f64]) -> String {
 }
 
 fn main() {
-    let (named, rows): (Vec<String>, Vec<String>) =
-        std::env::args().skip(1).partition(|a| a.contains('='));
-    let mut dt_s = SolverSettings::default().dt_s;
-    for a in &named {
-        match a.split_once('=') {
-            Some(("dt", v)) => match v.parse::<f64>() {
-                Ok(d) if d > 0.0 && d <= 0.01 => dt_s = d,
-                _ => {
-                    eprintln!("accuracy_cost: dt={v}: a step in seconds, in (0, 0.01]");
-                    std::process::exit(2);
-                }
-            },
-            _ => {
-                eprintln!("accuracy_cost: unknown argument {a}");
-                std::process::exit(2);
-            }
+    let mut rows = Vec::new();
+    for a in std::env::args_os().skip(1) {
+        match a.to_str() {
+            Some(s) => rows.push(s.to_owned()),
+            None => fail(&format!("{}: not UTF-8", a.to_string_lossy())),
         }
     }
     let d = SolverSettings::default();
-    let rows = if rows.is_empty() {
-        vec![format!(
+    if rows.is_empty() {
+        rows.push(format!(
             "{}x{}x{}",
             d.substeps, d.pgs_iterations, d.stabilization_iterations
-        )]
-    } else {
-        rows
-    };
-    let mut settings = Vec::new();
-    for r in &rows {
-        // The engine's own validation: a setting a scenario would refuse is refused here.
-        match parse(r, dt_s)
-            .and_then(|s| driven_robot(s).map(|_| s).map_err(|e| format!("{r}: {e}")))
-        {
-            Ok(s) => settings.push(s),
-            Err(e) => {
-                eprintln!("accuracy_cost: {e}");
-                std::process::exit(2);
-            }
-        }
+        ));
     }
+    let settings: Vec<SolverSettings> = rows
+        .iter()
+        .map(|r| parse(r).unwrap_or_else(|e| fail(&e)))
+        .collect();
+    let costs = costs_us_per_ms(&settings).unwrap_or_else(|e| {
+        eprintln!("accuracy_cost: {e}");
+        std::process::exit(1)
+    });
     println!(
-        "| dt × substeps × PGS × relaxation | whole robot, µs per simulated ms | cost over the first row's | open loop, gravity on (°, joints 1/2/3) | gravity off | worst stage (%) |"
+        "| dt × substeps × PGS × relaxation | whole robot (µs per simulated ms) | cost over the first row's | open loop, gravity on (° RMS, joints 1/2/3) | gravity off (° RMS) | worst stage (%) |"
     );
     println!("|---|---|---|---|---|---|");
-    let mut first_us = None;
-    for s in settings {
-        let us = cost_us_per_ms(s);
-        let first = *first_us.get_or_insert(us);
+    for (s, us) in settings.iter().zip(&costs) {
+        let figures = (|| -> Result<String, String> {
+            Ok(format!(
+                "{} | {} | {:.2}",
+                degrees(&open_loop_deg(s, 9.81)?),
+                degrees(&open_loop_deg(s, 0.0)?),
+                worst_stage_percent(s)?
+            ))
+        })()
+        .unwrap_or_else(|e| format!("stopped: {e} | — | —"));
         println!(
-            "| {} ms × {} × {} × {} | {:.0} | {:.2} | {} | {} | {:.2} |",
+            "| {} ms × {} × {} × {} | {us:.0} | {:.2} | {figures} |",
             s.dt_s * 1e3,
             s.substeps,
             s.pgs_iterations,
             s.stabilization_iterations,
-            us,
-            us / first,
-            degrees(&open_loop_deg(&s, 9.81)),
-            degrees(&open_loop_deg(&s, 0.0)),
-            worst_stage_percent(&s)
+            us / costs[0],
         );
     }
 }

@@ -69,7 +69,12 @@ fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
                     s.design,
                     100.0 * s.error()
                 );
-                worst = worst.max(s.error().abs());
+                // A part that stopped reads NaN, which `max` would pass over.
+                worst = worst.max(if s.error().is_nan() {
+                    f64::INFINITY
+                } else {
+                    s.error().abs()
+                });
             }
         }
     }

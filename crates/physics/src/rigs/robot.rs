@@ -7,11 +7,15 @@ use dnmm_control::{ArmInput, Command, PlatformPose, PlatformVelocity};
 use dnmm_engine::Engine;
 use dnmm_mechanism::{Guard, Mount, PhysicalSpec, Robot, SolverSettings};
 
+/// The arm's link lengths in the built-in scenarios (m).
+pub const LINK_LENGTHS_M: [f64; 3] = [0.65, 0.65, 0.2];
+
 /// The robot at `solver`, from (0.3, 0.6732, −1.047) rad, commanded v = 1 m/s, ω = 0.3 rad/s,
 /// u1 = 0.3 and u2 = 1 rad/s.
 ///
 /// # Errors
-/// Solver settings out of their range.
+/// A robot the mechanism refuses: here, since only the solver varies, solver settings out of
+/// their range.
 pub fn driven_robot(solver: SolverSettings) -> Result<PhysicalEngine, PhysicsError> {
     let spec = PhysicalSpec {
         solver,
@@ -27,7 +31,7 @@ pub fn driven_robot(solver: SolverSettings) -> Result<PhysicalEngine, PhysicsErr
         forward_m: 0.0,
         height_m: 1.7,
     };
-    let robot = Robot::new(spec, vec![0.65, 0.65, 0.2], mount)?;
+    let robot = Robot::new(spec, LINK_LENGTHS_M.to_vec(), mount)?;
     let mut engine = PhysicalEngine::new(robot, PlatformPose::default(), &[0.3, 0.6732, -1.047])?;
     engine.actuate(&Command {
         platform: PlatformVelocity {
