@@ -13,7 +13,7 @@
 #![allow(missing_docs)]
 
 use dnmm_engine::Engine;
-use dnmm_mechanism::{ArmSpec, SolverSettings};
+use dnmm_mechanism::{ArmSpec, PhysicalSpec, SolverSettings};
 use dnmm_physics::engine::PhysicalEngine;
 use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
 use dnmm_physics::rigs::robot::{LINK_LENGTHS_M, driven_robot};
@@ -52,8 +52,12 @@ fn parse(arg: &str) -> Result<SolverSettings, String> {
         },
         ..d
     };
-    driven_robot(settings)
-        .map(|_| settings)
+    let spec = PhysicalSpec {
+        solver: settings,
+        ..PhysicalSpec::default()
+    };
+    dnmm_mechanism::validate(&spec, &LINK_LENGTHS_M)
+        .map(|()| settings)
         .map_err(|e| format!("{arg}: {e}"))
 }
 

@@ -7,9 +7,8 @@
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
-use dnmm_control::PlatformPose;
-use dnmm_mechanism::{Guard, Mount, PhysicalSpec, Robot, SolverSettings};
-use dnmm_physics::engine::PhysicalEngine;
+use dnmm_mechanism::{Guard, PhysicalSpec, SolverSettings};
+use dnmm_physics::rigs::robot::robot_at_rest;
 use dnmm_physics::spring::{self, PreloadSpring, SpringConstants};
 use dnmm_physics::world::{moving_body, new_world, sphere_mass};
 use rapier3d::prelude::*;
@@ -140,13 +139,7 @@ fn a_spring_between_two_free_bodies_leaves_their_momentum_alone() {
 
 #[test]
 fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest() {
-    let mount = Mount {
-        forward_m: 0.0,
-        height_m: 1.7,
-    };
-    let robot = Robot::new(PhysicalSpec::default(), vec![0.65, 0.65, 0.2], mount).unwrap();
-    let engine =
-        PhysicalEngine::new(robot, PlatformPose::default(), &[0.3, 0.6732, -1.047]).unwrap();
+    let engine = robot_at_rest(PhysicalSpec::default()).unwrap();
     let springs = engine.arm.springs.iter().chain(&engine.platform.suspension);
     for spring in springs {
         let part_kg = engine
