@@ -19,6 +19,10 @@
 //! Every rolling contact of the arm stays below its material's static contact limit at the
 //! peak normal force of the run: the Hertz pressure `dnmm inspect` gives for the contact at
 //! rest, scaled by (peak / rest)^(1/3) as Hertz's law for a fixed pair of spheres says.
+//! And the physical robot has no mode of its own: over the last 30 s, between 1 and 100 Hz, its
+//! arm error has no spectral line more than 10 µm above the ideal engine's, and no wheel or
+//! caster load a line above 0.05 % of its mean (in f32, Rapier's rounding of slow rotations let
+//! joint 2 ring at 5 Hz: 0.17 mm, and the casters' loads 0.23 %).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -261,12 +265,100 @@ fn check_contact_pressures(scenario: &str, physical: &Rows) {
     );
 }
 
+/// Amplitude spectrum over 1–100 Hz of `x`, one sample per millisecond: each bin's sinusoid
+/// amplitude (Hann window, mean and linear trend removed), at the bins k / T of the window.
+fn spectrum(x: &[f64]) -> Vec<(f64, f64)> {
+    let n = x.len();
+    let nf = n as f64;
+    let mid = (nf - 1.0) / 2.0;
+    let mean = x.iter().sum::<f64>() / nf;
+    let (sxy, sxx) = x.iter().enumerate().fold((0.0, 0.0), |(sxy, sxx), (i, v)| {
+        let d = i as f64 - mid;
+        (sxy + d * (v - mean), sxx + d * d)
+    });
+    let slope = sxy / sxx;
+    let tau = std::f64::consts::TAU;
+    let window: Vec<f64> = (0..n)
+        .map(|i| 0.5 - 0.5 * (tau * i as f64 / (nf - 1.0)).cos())
+        .collect();
+    let y: Vec<f64> = x
+        .iter()
+        .zip(&window)
+        .enumerate()
+        .map(|(i, (v, w))| (v - mean - slope * (i as f64 - mid)) * w)
+        .collect();
+    let gain = 2.0 / window.iter().sum::<f64>();
+    let window_s = nf * 1e-3;
+    let bins = (window_s.ceil() as usize)..=((100.0 * window_s).floor() as usize);
+    bins.map(|k| {
+        let (step_sin, step_cos) = (tau * k as f64 / nf).sin_cos();
+        let (mut re, mut im, mut c, mut s) = (0.0, 0.0, 1.0, 0.0);
+        for v in &y {
+            re += v * c;
+            im -= v * s;
+            (c, s) = (c * step_cos - s * step_sin, s * step_cos + c * step_sin);
+        }
+        (k as f64 / window_s, gain * re.hypot(im))
+    })
+    .collect()
+}
+
+/// Arm error amplitude a line of the physical spectrum may have above the ideal's (m): 0.5 % of
+/// the 2 mm target.
+const MODE_ARM_M: f64 = 10e-6;
+/// A wheel or caster load's largest line, as a fraction of its mean load.
+const MODE_LOAD_FRACTION: f64 = 5e-4;
+
+/// No mode of its own: over the last 30 s, between 1 and 100 Hz (below, the path's and the
+/// controller's own motion), no line of the physical arm error stands more than
+/// [`MODE_ARM_M`] above the ideal engine's at the same frequency, and no line of a wheel's or a
+/// caster's load exceeds [`MODE_LOAD_FRACTION`] of its mean (the ideal engine has no loads).
+fn check_modes(scenario: &str, ideal: &Rows, physical: &Rows) {
+    let ideal_arm = spectrum(&tail(ideal, "l_m", 30));
+    let (f_hz, excess_m) = spectrum(&tail(physical, "l_m", 30))
+        .iter()
+        .zip(&ideal_arm)
+        .map(|(&(f, p), &(_, i))| (f, p - i))
+        .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    eprintln!(
+        "{scenario}, modes: arm error's largest line over the ideal's {:.2} µm at {f_hz:.2} Hz (bound {:.0} µm)",
+        excess_m * 1e6,
+        MODE_ARM_M * 1e6
+    );
+    assert!(
+        excess_m < MODE_ARM_M,
+        "{scenario}: the physical arm error has a line of {excess_m} m at {f_hz} Hz that the ideal engine has not"
+    );
+    for column in [
+        "wheel_left_force",
+        "wheel_right_force",
+        "caster_front_force",
+        "caster_rear_force",
+    ] {
+        let load = tail(physical, column, 30);
+        let mean_n = load.iter().map(|v| v.abs()).sum::<f64>() / load.len() as f64;
+        let (f_hz, line_n) = spectrum(&load)
+            .into_iter()
+            .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        eprintln!(
+            "{scenario}, modes: {column} largest line {line_n:.2e} N at {f_hz:.2} Hz, {:.4} % of its mean {mean_n:.0} N (bound {:.2} %)",
+            100.0 * line_n / mean_n,
+            100.0 * MODE_LOAD_FRACTION
+        );
+        assert!(
+            line_n < MODE_LOAD_FRACTION * mean_n,
+            "{scenario}: {column} has a line of {line_n} N at {f_hz} Hz ({mean_n} N mean)"
+        );
+    }
+}
+
 #[test]
 fn with_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_meets_the_targets() {
     let (ideal, physical) = run("bounded-orientation");
     check_bounds_and_ideal("bounded-orientation", &ideal, &physical);
     check_physical_targets("bounded-orientation", &ideal, &physical);
     check_contact_pressures("bounded-orientation", &physical);
+    check_modes("bounded-orientation", &ideal, &physical);
 }
 
 #[test]
@@ -276,4 +368,5 @@ fn without_orientation_both_engines_run_within_the_bounds_and_the_physical_robot
     check_bounds_and_ideal("bounded-no-orientation", &ideal, &physical);
     check_physical_targets("bounded-no-orientation", &ideal, &physical);
     check_contact_pressures("bounded-no-orientation", &physical);
+    check_modes("bounded-no-orientation", &ideal, &physical);
 }

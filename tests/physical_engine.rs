@@ -88,7 +88,7 @@ fn every_part_is_a_shape_of_a_named_material_and_every_contact_grips_within_its_
             assert!((1000.0..=8000.0).contains(&rho), "{name}: {p}");
             sum += p["mass_kg"].as_f64().unwrap();
         }
-        // The scene holds the parts' own mass (f32).
+        // The scene holds the parts' own mass.
         let mass = body["mass_kg"].as_f64().unwrap();
         assert!(
             (mass - sum).abs() <= 1e-5 * sum,

@@ -86,7 +86,7 @@ fn main() {
         rig.world.integration_parameters.warmstart_joints = w == 1;
     }
     if let Some(w) = warmstart {
-        rig.world.integration_parameters.warmstart_coefficient = w as f32;
+        rig.world.integration_parameters.warmstart_coefficient = w;
     }
     if let Some(n) = stab {
         rig.world
@@ -181,7 +181,7 @@ fn main() {
                 } else {
                     w(body(parent))
                 };
-                f64::from((w(Some(h)) - pw).dot(axis).abs())
+                (w(Some(h)) - pw).dot(axis).abs()
             };
             let qdot: Vec<f64> = (0..3).map(|i| (phys[i] - last_q[i]) / dt).collect();
             let iw1 = rel("gear 1 input wheel", "");

@@ -58,7 +58,7 @@ pub fn contact_reading(
     // turning on the spot also scrubs at the patch's edges, a spin about the normal that is
     // not slip of the wheel.
     let mut slip_m_s = 0.0_f64;
-    let (mut point, mut normal, mut patches) = (Vector::ZERO, Vector::ZERO, 0.0_f32);
+    let (mut point, mut normal, mut patches) = (Vector::ZERO, Vector::ZERO, 0.0_f64);
     // Rapier may store the pair the other way round; the normal points from its collider1.
     let sign = if pair.collider1 == c1 { 1.0 } else { -1.0 };
     for m in pair.solver_manifolds() {
@@ -74,7 +74,7 @@ pub fn contact_reading(
                 (p1 + p2) * 0.5
             })
             .sum();
-        let p = sum / points.len() as f32;
+        let p = sum / points.len() as Real;
         let v = |h: Option<RigidBodyHandle>| {
             h.and_then(|h| world.bodies.get(h))
                 .map_or(Vector::ZERO, |b| b.velocity_at_point(p))

@@ -8,7 +8,7 @@
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
 use crate::contact::touching;
-use crate::convert::{f32_of, f64_of};
+use crate::convert::{f64_of, real_of};
 use crate::platform::Platform;
 use crate::world::new_world;
 use dnmm_control::{Command, PlatformPose, Sensors};
@@ -39,19 +39,7 @@ pub struct PhysicalEngine {
     diagnostic_columns: Vec<Diagnostic>,
     /// What is drawn: body, offset in the body, and the visual's description.
     visuals: Vec<(RigidBodyHandle, Pose, VisualBody)>,
-    /// Where Rapier's origin lies in the world (m): see [`RECENTER_M`].
-    origin_m: [f64; 2],
 }
-
-/// Rapier works in f32, whose resolution 40 m from the origin is 4 µm: as much as a rolling
-/// contact moves in one step and more than the platform's sideways correction per step. Far
-/// from the origin the wheels' slow corrections and the gears' rolling were rounded away
-/// (measured: the platform's l froze at 2.3 cm bit for bit from 42 s on). So the robot lives
-/// near Rapier's origin: whenever the chassis is this far from it, every moving body is
-/// shifted back horizontally (an f32 subtraction: exact for the chassis, within half an ulp,
-/// ~60 nm, for the parts around it) and the shift is added to `origin_m` in f64. The ground is
-/// a fixed, uniform slab and stays.
-pub const RECENTER_M: f32 = 0.5;
 
 /// The stem of a part's or a contact's CSV columns: its name in lower case with every run of
 /// other characters turned into one `_` (`gear 1: ball – sine wheel` → `gear_1_ball_sine_wheel`).
@@ -185,7 +173,6 @@ impl PhysicalEngine {
             last_joint_rates: vec![0.0; n],
             diagnostic_columns,
             visuals: Vec::new(),
-            origin_m: [0.0; 2],
         };
         engine.visuals = engine.build_visuals();
         Ok(engine)
@@ -211,7 +198,7 @@ impl PhysicalEngine {
                 // The capsule is along its frame's x: turned onto the chassis' z.
                 Pose::from_parts(
                     center,
-                    Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2),
+                    Rotation::from_rotation_y(-std::f64::consts::FRAC_PI_2),
                 ),
                 VisualBody {
                     path: "platform/mast".into(),
@@ -231,7 +218,7 @@ impl PhysicalEngine {
         {
             out.push((
                 *link,
-                Pose::from_translation(Vector::new(0.5 * f32_of(*l), 0.0, 0.0)),
+                Pose::from_translation(Vector::new(0.5 * real_of(*l), 0.0, 0.0)),
                 VisualBody {
                     path: format!("arm/link_{}", i + 1),
                     shape: Shape::Capsule {
@@ -375,36 +362,13 @@ impl PhysicalEngine {
         out
     }
 
-    /// Where Rapier's origin lies in the world (m): world = Rapier + this, horizontally.
-    #[must_use]
-    pub fn origin_m(&self) -> [f64; 2] {
-        self.origin_m
-    }
-
-    /// Moves Rapier's origin under the chassis when it has gone [`RECENTER_M`] away.
-    fn recenter(&mut self) {
-        let p = self.world.bodies[self.platform.chassis].translation();
-        if p.x.abs().max(p.y.abs()) < RECENTER_M {
-            return;
-        }
-        let shift = Vector::new(p.x, p.y, 0.0);
-        for (_, body) in self.world.bodies.iter_mut() {
-            if !body.is_fixed() {
-                let t = body.translation();
-                body.set_translation(t - shift, false);
-            }
-        }
-        self.origin_m[0] += f64_of(shift.x);
-        self.origin_m[1] += f64_of(shift.y);
-    }
-
     fn read_sensors(&mut self) {
         let [x, y, th] = self
             .platform
             .pose(&self.world, self.sensors.platform.theta_rad);
         self.sensors.platform = PlatformPose {
-            x_m: x + self.origin_m[0],
-            y_m: y + self.origin_m[1],
+            x_m: x,
+            y_m: y,
             theta_rad: th,
         };
         let joints = self.arm.joint_angles(&self.world, self.platform.chassis);
@@ -546,7 +510,6 @@ impl Engine for PhysicalEngine {
         let h = f64_of(self.world.integration_parameters.dt);
         let steps = (dt_s / h).round().max(1.0) as u64;
         for _ in 0..steps {
-            self.recenter();
             self.platform.step_servos(&mut self.world);
             self.arm.step_servos(&mut self.world);
             crate::spring::apply(
@@ -573,8 +536,8 @@ impl Engine for PhysicalEngine {
             let q = p.rotation;
             out.push(Pose3 {
                 translation_m: [
-                    f64_of(p.translation.x) + self.origin_m[0],
-                    f64_of(p.translation.y) + self.origin_m[1],
+                    f64_of(p.translation.x),
+                    f64_of(p.translation.y),
                     f64_of(p.translation.z),
                 ],
                 rotation_xyzw: [f64_of(q.x), f64_of(q.y), f64_of(q.z), f64_of(q.w)],
@@ -589,9 +552,8 @@ impl Engine for PhysicalEngine {
             .into_iter()
             .chain(self.platform.caster_contacts(&self.world))
             .chain(self.arm.contact_readings(&self.world));
-        let [ox, oy] = self.origin_m;
         out.extend(readings.map(|c| ContactForce {
-            point_m: [c.point_m[0] + ox, c.point_m[1] + oy, c.point_m[2]],
+            point_m: c.point_m,
             // The normal points from the first part toward the second: the first is pushed back.
             force_n: c.normal.map(|n| -n * c.normal_force_n),
             slip_m_s: c.slip_m_s,

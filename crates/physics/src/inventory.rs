@@ -273,7 +273,7 @@ impl PhysicalEngine {
             .map(|spring| SpringEntry {
                 name: spring.name.clone(),
                 preload_n: spring.preload_n,
-                stiffness_n_m: f64::from(spring.constants.stiffness_n_m),
+                stiffness_n_m: spring.constants.stiffness_n_m,
             })
             .collect();
         Inventory {

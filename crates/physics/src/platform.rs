@@ -11,7 +11,7 @@
 //! units) and roll in any direction.
 
 use crate::contact::{ContactReading, contact_reading};
-use crate::convert::{f32_of, f64_of};
+use crate::convert::{f64_of, real_of};
 use crate::servo::Servo;
 use crate::spring::{PreloadSpring, SpringConstants};
 use crate::world::{mass_properties, moving_body};
@@ -51,11 +51,11 @@ pub struct Platform {
 }
 
 /// Stroke of each drive wheel's suspension either way from its level position (m).
-pub const WHEEL_TRAVEL_M: f32 = 0.02;
+pub const WHEEL_TRAVEL_M: Real = 0.02;
 
 /// Damping ratio of the drive wheels' suspension on the load its spring carries, as a
 /// vehicle's shock absorbers: the chassis settles after a bump within a period.
-const SUSPENSION_DAMPING_RATIO: f32 = 0.7;
+const SUSPENSION_DAMPING_RATIO: Real = 0.7;
 
 /// Collision group of the ground.
 pub const GROUND_GROUP: Group = Group::GROUP_1;
@@ -108,9 +108,9 @@ impl Platform {
                 )),
             Some(ground),
         );
-        let r = f32_of(spec.wheel_radius_m);
-        let rotation = Rotation::from_rotation_z(f32_of(theta_rad));
-        let origin = Vector::new(f32_of(x_m), f32_of(y_m), r);
+        let r = real_of(spec.wheel_radius_m);
+        let rotation = Rotation::from_rotation_z(real_of(theta_rad));
+        let origin = Vector::new(real_of(x_m), real_of(y_m), r);
         let pose = Pose::from_parts(origin, rotation);
         let chassis = world.insert_body(
             moving_body()
@@ -118,7 +118,7 @@ impl Platform {
                 .can_sleep(false)
                 .additional_mass_properties(mass_properties(&parts.chassis.mass_model())),
         );
-        let [lx, ly, lz] = spec.chassis_size_m.map(|v| 0.5 * f32_of(v));
+        let [lx, ly, lz] = spec.chassis_size_m.map(|v| 0.5 * real_of(v));
         let chassis_collider = world.insert_collider(
             ColliderBuilder::cuboid(lx, ly, lz)
                 .density(0.0)
@@ -127,9 +127,9 @@ impl Platform {
         );
         let mut structure_colliders = vec![chassis_collider];
         if let Some([bottom, top]) = parts.mast_m {
-            let half = 0.5 * f32_of(top.z - bottom.z);
+            let half = 0.5 * real_of(top.z - bottom.z);
             let mast = world.insert_collider(
-                ColliderBuilder::capsule_z(half, f32_of(dnmm_mechanism::MAST_RADIUS_M))
+                ColliderBuilder::capsule_z(half, real_of(dnmm_mechanism::MAST_RADIUS_M))
                     .translation(crate::convert::to_rapier(0.5 * (bottom + top)))
                     .density(0.0)
                     .collision_groups(platform_structure_groups()),
@@ -139,10 +139,10 @@ impl Platform {
         }
         let roller_groups =
             InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
-        let half_b = 0.5 * f32_of(spec.wheel_separation_m);
+        let half_b = 0.5 * real_of(spec.wheel_separation_m);
         let mut wheels = Vec::new();
         let mut suspension = Vec::new();
-        for (side, name) in [(1.0_f32, "left"), (-1.0, "right")] {
+        for (side, name) in [(1.0_f64, "left"), (-1.0, "right")] {
             let local = Vector::new(0.0, side * half_b, 0.0);
             let wheel = world.insert_body(
                 moving_body()
@@ -154,7 +154,7 @@ impl Platform {
             let collider = world.insert_collider(
                 ColliderBuilder::ball(r)
                     .density(0.0)
-                    .friction(f32_of(spec.wheel_friction))
+                    .friction(real_of(spec.wheel_friction))
                     .collision_groups(roller_groups),
                 Some(wheel),
             );
@@ -162,8 +162,8 @@ impl Platform {
             // along the suspension's travel (the chassis' z).
             // (x, y, z) → (Y, Z, X): a third of a turn about (1, 1, 1).
             let frame = Rotation::from_xyzw(0.5, 0.5, 0.5, 0.5);
-            let k = f32_of(spec.wheel_spring_n_m);
-            let sprung_kg = f32_of(spec.wheel_preload_n / 9.81).max(1.0);
+            let k = real_of(spec.wheel_spring_n_m);
+            let sprung_kg = real_of(spec.wheel_preload_n / 9.81).max(1.0);
             let damping = 2.0 * SUSPENSION_DAMPING_RATIO * (k * sprung_kg).sqrt();
             let joint = world.insert_impulse_joint(
                 chassis,
@@ -177,8 +177,8 @@ impl Platform {
                 .local_frame1(Pose::from_parts(local, frame))
                 .local_frame2(Pose::from_parts(Vector::ZERO, frame))
                 .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                .motor_velocity(JointAxis::AngX, 0.0, f32_of(spec.motor_gain_n_m_s))
-                .motor_max_force(JointAxis::AngX, f32_of(spec.motor_max_torque_n_m))
+                .motor_velocity(JointAxis::AngX, 0.0, real_of(spec.motor_gain_n_m_s))
+                .motor_max_force(JointAxis::AngX, real_of(spec.motor_max_torque_n_m))
                 .contacts_enabled(false),
             );
             // A motor: as a once-per-step force its damping on the 1.2 kg wheel would have
@@ -191,7 +191,7 @@ impl Platform {
                     JointAxis::LinY,
                     SpringConstants {
                         stiffness_n_m: k,
-                        rest_m: -f32_of(spec.wheel_preload_n) / k,
+                        rest_m: -real_of(spec.wheel_preload_n) / k,
                         damping_n_s_m: damping,
                         travel_m: WHEEL_TRAVEL_M,
                     },
@@ -200,10 +200,10 @@ impl Platform {
             );
             wheels.push((wheel, collider, joint));
         }
-        let rc = f32_of(spec.caster_radius_m);
+        let rc = real_of(spec.caster_radius_m);
         let mut casters = Vec::new();
-        for along in [1.0_f32, -1.0] {
-            let local = Vector::new(along * f32_of(spec.caster_offset_m), 0.0, rc - r);
+        for along in [1.0_f64, -1.0] {
+            let local = Vector::new(along * real_of(spec.caster_offset_m), 0.0, rc - r);
             let caster = world.insert_body(
                 moving_body()
                     .pose(Pose::from_parts(pose * local, rotation))
@@ -214,7 +214,7 @@ impl Platform {
             let collider = world.insert_collider(
                 ColliderBuilder::ball(rc)
                     .density(0.0)
-                    .friction(f32_of(spec.caster_friction))
+                    .friction(real_of(spec.caster_friction))
                     .collision_groups(roller_groups),
                 Some(caster),
             );
@@ -331,9 +331,7 @@ impl Platform {
             .map(|c| contact_reading(world, c, self.ground_collider))
     }
 
-    /// Position of a point of the chassis frame in Rapier's frame (m). The physical engine moves
-    /// Rapier's origin with the robot: add [`crate::engine::PhysicalEngine::origin_m`] for the
-    /// world position.
+    /// Position of a point of the chassis frame in the world (m).
     #[must_use]
     pub fn world_from_chassis(&self, world: &PhysicsWorld, point: Vector3<f64>) -> Vector3<f64> {
         crate::convert::from_rapier(

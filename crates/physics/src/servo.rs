@@ -1,7 +1,7 @@
 //! The four actuators' drives: a PI velocity servo on one axis of a joint, as a real drive
 //! runs it, and the joint-angle encoder it reads.
 
-use crate::convert::{f32_of, f64_of};
+use crate::convert::{f64_of, real_of};
 use rapier3d::prelude::*;
 
 /// A velocity-commanded servo on one axis of a joint: a PI velocity loop, as a real drive runs
@@ -95,8 +95,8 @@ impl Servo {
         if let Some(j) = world.impulse_joints.get_mut(self.joint, true) {
             j.data.set_motor_velocity(
                 self.axis,
-                f32_of(self.rate_cmd_rad_s + correction),
-                f32_of(self.gain_n_m_s),
+                real_of(self.rate_cmd_rad_s + correction),
+                real_of(self.gain_n_m_s),
             );
         }
     }

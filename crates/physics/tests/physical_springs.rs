@@ -15,7 +15,7 @@ use rapier3d::prelude::*;
 
 /// A 0.2 kg ball on a vertical slide (the joint's x is world z) under a fixed frame, its spring
 /// of 2000 N/m critically damped.
-fn stand(rest_m: f32, travel_m: f32) -> (PhysicsWorld, PreloadSpring, RigidBodyHandle) {
+fn stand(rest_m: Real, travel_m: Real) -> (PhysicsWorld, PreloadSpring, RigidBodyHandle) {
     let mut world = new_world(
         &SolverSettings::default(),
         [0.0, 0.0, -9.81],
@@ -27,7 +27,7 @@ fn stand(rest_m: f32, travel_m: f32) -> (PhysicsWorld, PreloadSpring, RigidBodyH
             .translation(Vector::new(0.0, 0.0, 1.0))
             .additional_mass_properties(sphere_mass(0.2, 0.02)),
     );
-    let up = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
+    let up = Rotation::from_rotation_y(-std::f64::consts::FRAC_PI_2);
     let joint = world.insert_impulse_joint(
         base,
         part,
@@ -44,7 +44,7 @@ fn stand(rest_m: f32, travel_m: f32) -> (PhysicsWorld, PreloadSpring, RigidBodyH
         SpringConstants {
             stiffness_n_m: k,
             rest_m,
-            damping_n_s_m: 2.0 * (k * 0.2_f32).sqrt(),
+            damping_n_s_m: 2.0 * (k * 0.2).sqrt(),
             travel_m,
         },
     );
@@ -74,7 +74,7 @@ fn a_part_hangs_where_its_spring_holds_its_weight() {
 fn a_stop_armed_near_its_end_holds_a_part_thrown_at_it() {
     // The spring's rest lies 10 cm up, its stop 2 mm: it throws the part at the stop with 200 N.
     let (mut world, mut spring, part) = stand(0.1, 0.002);
-    let mut highest_m = f32::MIN;
+    let mut highest_m = Real::MIN;
     for _ in 0..200 {
         run(&mut world, &mut spring, 1);
         highest_m = highest_m.max(spring.position_m(&world).unwrap());
@@ -160,9 +160,9 @@ fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest
         );
         assert!(spring.constants.damping_n_s_m > 0.0, "{}", spring.name);
         if part_kg.is_finite() {
-            let critical = 2.0 * (f64::from(spring.constants.stiffness_n_m) * part_kg).sqrt();
+            let critical = 2.0 * (spring.constants.stiffness_n_m * part_kg).sqrt();
             assert!(
-                (f64::from(spring.constants.damping_n_s_m) / critical - 1.0).abs() < 1e-3,
+                (spring.constants.damping_n_s_m / critical - 1.0).abs() < 1e-3,
                 "{}",
                 spring.name
             );

@@ -2,7 +2,7 @@
 //! the settling of the preloads before t = 0.
 
 use super::{Arm, MechanismContact, NamedBody, PreloadSpring};
-use crate::convert::f32_of;
+use crate::convert::real_of;
 use crate::convert::{from_rapier_pose, to_rapier};
 use crate::platform::arm_structure_groups;
 use crate::servo::Servo;
@@ -19,7 +19,7 @@ use rapier3d::prelude::*;
 /// kilonewtons (measured: 3.2 kN, then the contact sank 5 mm and the guard stopped the run).
 /// A stop 1 mm out keeps the wedge away and leaves the preload its travel (tenths of a
 /// millimetre).
-const AXIAL_SHAFT_TRAVEL_M: f32 = 0.001;
+const AXIAL_SHAFT_TRAVEL_M: Real = 0.001;
 
 /// The spin axis of a wheel's cylindrical joint (see `Builder::mounted_wheel`).
 const INPUT_SPIN_AXIS: JointAxis = JointAxis::AngY;
@@ -32,7 +32,7 @@ fn pose_of(iso: &Isometry3<f64>) -> Pose {
     let q = iso.rotation;
     Pose::from_parts(
         to_rapier(iso.translation.vector),
-        Rotation::from_xyzw(f32_of(q.i), f32_of(q.j), f32_of(q.k), f32_of(q.w)),
+        Rotation::from_xyzw(real_of(q.i), real_of(q.j), real_of(q.k), real_of(q.w)),
     )
 }
 
@@ -95,10 +95,10 @@ impl Builder<'_> {
         groups: Group,
     ) -> ColliderHandle {
         self.world.insert_collider(
-            ColliderBuilder::ball(f32_of(radius_m))
+            ColliderBuilder::ball(real_of(radius_m))
                 .translation(to_rapier(local_m))
                 .density(0.0)
-                .friction(f32_of(self.spec.friction))
+                .friction(real_of(self.spec.friction))
                 .collision_groups(InteractionGroups::new(
                     groups,
                     groups,
@@ -123,12 +123,12 @@ impl Builder<'_> {
         basis: UnitQuaternion<f64>,
         locked: JointAxesMask,
         force_n: f64,
-        travel_m: f32,
+        travel_m: Real,
     ) -> PreloadSpring {
-        let k = f32_of(self.spec.spring_n_m);
+        let k = real_of(self.spec.spring_n_m);
         // From the part: the body's own mass is filled in only at the first step.
-        let kg = f32_of(carried.mass_model().mass_kg);
-        let damping = 2.0 * f32_of(SPRING_DAMPING_RATIO) * (k * kg).sqrt();
+        let kg = real_of(carried.mass_model().mass_kg);
+        let damping = 2.0 * real_of(SPRING_DAMPING_RATIO) * (k * kg).sqrt();
         let joint = GenericJointBuilder::new(locked)
             .local_frame1(pose_of(&Isometry3::from_parts(
                 Translation3::from(center_link),
@@ -147,7 +147,7 @@ impl Builder<'_> {
             JointAxis::LinX,
             SpringConstants {
                 stiffness_n_m: k,
-                rest_m: f32_of(force_n) / k,
+                rest_m: real_of(force_n) / k,
                 damping_n_s_m: damping,
                 travel_m,
             },
@@ -231,7 +231,7 @@ impl Builder<'_> {
         (link, world_from_link, center_link): (RigidBodyHandle, &Isometry3<f64>, Vector3<f64>),
         basis: UnitQuaternion<f64>,
         locked: JointAxesMask,
-        (force_n, travel_m): (f64, f32),
+        (force_n, travel_m): (f64, Real),
     ) -> (RigidBodyHandle, ImpulseJointHandle) {
         let pose = world_from_link * Translation3::from(center_link);
         let body = self.body(part, &pose);
@@ -347,9 +347,9 @@ impl Arm {
         for i in 0..n {
             let h = b.body(&parts.links[i], &k_frames[i]);
             // The tube as a capsule from joint to joint, and its counterweight.
-            let l = f32_of(links_m[i]);
+            let l = real_of(links_m[i]);
             let tube = b.world.insert_collider(
-                ColliderBuilder::capsule_x(0.5 * l, f32_of(spec.link_radius_m))
+                ColliderBuilder::capsule_x(0.5 * l, real_of(spec.link_radius_m))
                     .translation(Vector::new(0.5 * l, 0.0, 0.0))
                     .density(0.0)
                     .collision_groups(arm_structure_groups()),
@@ -363,10 +363,10 @@ impl Arm {
             {
                 if let Shape::Rod { radius_m, length_m } = solid.shape {
                     let c = b.world.insert_collider(
-                        ColliderBuilder::cylinder(f32_of(0.5 * length_m), f32_of(radius_m))
+                        ColliderBuilder::cylinder(real_of(0.5 * length_m), real_of(radius_m))
                             .translation(to_rapier(solid.center_m))
                             // Rapier's cylinder is along its y; the counterweight's axis is n̂.
-                            .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0))
+                            .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
                             .density(0.0)
                             .collision_groups(arm_structure_groups()),
                         Some(h),
@@ -403,8 +403,8 @@ impl Arm {
             if i == 0 {
                 joint = joint
                     .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                    .motor_velocity(JointAxis::AngX, 0.0, f32_of(spec.motor_gain_n_m_s))
-                    .motor_max_force(JointAxis::AngX, f32_of(spec.motor_max_torque_n_m));
+                    .motor_velocity(JointAxis::AngX, 0.0, real_of(spec.motor_gain_n_m_s))
+                    .motor_max_force(JointAxis::AngX, real_of(spec.motor_max_torque_n_m));
             }
             joints.push(b.joint(parent, h, joint));
             links.push(h);
@@ -479,8 +479,8 @@ impl Arm {
                 if let Some(j) = b.world.impulse_joints.get_mut(joint, false) {
                     j.data
                         .set_motor_model(INPUT_SPIN_AXIS, MotorModel::ForceBased)
-                        .set_motor_velocity(INPUT_SPIN_AXIS, 0.0, f32_of(spec.motor_gain_n_m_s))
-                        .set_motor_max_force(INPUT_SPIN_AXIS, f32_of(spec.motor_max_torque_n_m));
+                        .set_motor_velocity(INPUT_SPIN_AXIS, 0.0, real_of(spec.motor_gain_n_m_s))
+                        .set_motor_max_force(INPUT_SPIN_AXIS, real_of(spec.motor_max_torque_n_m));
                 }
                 first_input = Some((mount, wheel, joint));
                 c

@@ -199,7 +199,7 @@ impl ArmRig {
                                 d = -d;
                             }
                             let axis = crate::convert::to_rapier(*axis_local).normalize();
-                            f64::from(d.to_scaled_axis().dot(axis)) / self.dt_s
+                            d.to_scaled_axis().dot(axis) / self.dt_s
                         }
                         _ => 0.0,
                     }

@@ -8,7 +8,7 @@
 //! ω_sin = −ω_in (r_in/r_out) sin φ, ω_cos = −ω_in (r_in/r_out) cos φ.
 
 use crate::contact::{ContactReading, contact_reading, relative_spin};
-use crate::convert::{f32_of, f64_of};
+use crate::convert::{f64_of, real_of};
 use crate::world::{moving_body, new_world, sphere_mass};
 use dnmm_mechanism::{Guard, SolverSettings};
 use rapier3d::prelude::*;
@@ -81,11 +81,11 @@ impl GearRig {
     pub fn new(spec: GearRigSpec, settings: &SolverSettings) -> Self {
         let mut world = new_world(settings, [0.0; 3], &Guard::default());
         let (rb, ri, ro) = (
-            f32_of(spec.ball_radius_m),
-            f32_of(spec.input_radius_m),
-            f32_of(spec.output_radius_m),
+            real_of(spec.ball_radius_m),
+            real_of(spec.input_radius_m),
+            real_of(spec.output_radius_m),
         );
-        let mu = f32_of(spec.friction);
+        let mu = real_of(spec.friction);
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let carrier = world.insert_body(
             moving_body()
@@ -97,7 +97,7 @@ impl GearRig {
             carrier,
             RevoluteJointBuilder::new(Vector::Z)
                 .motor_model(MotorModel::ForceBased)
-                .motor_velocity(f32_of(spec.carrier_rad_s), 100.0)
+                .motor_velocity(real_of(spec.carrier_rad_s), 100.0)
                 .contacts_enabled(false),
         );
         let ball = world.insert_body(
@@ -116,13 +116,13 @@ impl GearRig {
             SphericalJointBuilder::new().contacts_enabled(false),
         );
 
-        let k = f32_of(spec.spring_n_m);
-        let rest = -f32_of(spec.preload_n / spec.spring_n_m);
+        let k = real_of(spec.spring_n_m);
+        let rest = -real_of(spec.preload_n / spec.spring_n_m);
         let wheel = |world: &mut PhysicsWorld,
                      parent: RigidBodyHandle,
                      center: Vector,
                      push_dir: Vector,
-                     r: f32| {
+                     r: Real| {
             let mount = world.insert_body(
                 moving_body()
                     .translation(center)
@@ -178,7 +178,7 @@ impl GearRig {
             input_wheel,
             RevoluteJointBuilder::new(Vector::X)
                 .motor_model(MotorModel::ForceBased)
-                .motor_velocity(f32_of(spec.input_rad_s), 10.0)
+                .motor_velocity(real_of(spec.input_rad_s), 10.0)
                 .contacts_enabled(false),
         );
         for (mount, w, axis) in [
@@ -191,7 +191,7 @@ impl GearRig {
                 // any c), not an actuator.
                 j = j
                     .motor_model(MotorModel::ForceBased)
-                    .motor_velocity(0.0, f32_of(spec.load_n_m_s));
+                    .motor_velocity(0.0, real_of(spec.load_n_m_s));
             }
             world.insert_impulse_joint(mount, w, j);
         }
