@@ -28,6 +28,9 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
     // A recycled contact rides with the rolling body for up to ~11°: refresh every step.
     p.contact_recycling = false;
     p.warmstart_joints = true;
+    // No continuous collision detection: no part moves its own size in a step, and Rapier's would
+    // clamp a fast part's motion without a report.
+    p.max_ccd_substeps = 0;
     p.num_internal_pgs_iterations = settings.pgs_iterations;
     p.num_internal_stabilization_iterations = settings.stabilization_iterations;
     // Damping ratio as Rapier's default: overdamped contacts do not bounce.
