@@ -20,9 +20,9 @@
 //! peak normal force of the run: the Hertz pressure `dnmm inspect` gives for the contact at
 //! rest, scaled by (peak / rest)^(1/3) as Hertz's law for a fixed pair of spheres says.
 //! And the physical robot has no mode of its own: over the last 30 s, between 1 and 100 Hz, its
-//! arm error has no spectral line more than 10 µm above the ideal engine's, and no wheel or
-//! caster load a line above 0.05 % of its mean (in f32, Rapier's rounding of slow rotations let
-//! joint 2 ring at 5 Hz: 0.17 mm, and the casters' loads 0.23 %).
+//! arm error's difference from the ideal engine's has no spectral line above 10 µm, and no wheel
+//! or caster load a line above 0.05 % of its mean (in f32, Rapier's rounding of slow rotations
+//! let joint 2 ring at 5 Hz: 0.17 mm, and the rear caster's load 0.23 %).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -303,31 +303,44 @@ fn spectrum(x: &[f64]) -> Vec<(f64, f64)> {
     .collect()
 }
 
-/// Arm error amplitude a line of the physical spectrum may have above the ideal's (m): 0.5 % of
-/// the 2 mm target.
+/// Amplitude of a line of the arm error's difference from the ideal engine's (m): 0.5 % of the
+/// 2 mm target.
 const MODE_ARM_M: f64 = 10e-6;
 /// A wheel or caster load's largest line, as a fraction of its mean load.
 const MODE_LOAD_FRACTION: f64 = 5e-4;
 
-/// No mode of its own: over the last 30 s, between 1 and 100 Hz (below, the path's and the
-/// controller's own motion), no line of the physical arm error stands more than
-/// [`MODE_ARM_M`] above the ideal engine's at the same frequency, and no line of a wheel's or a
-/// caster's load exceeds [`MODE_LOAD_FRACTION`] of its mean (the ideal engine has no loads).
-fn check_modes(scenario: &str, ideal: &Rows, physical: &Rows) {
-    let ideal_arm = spectrum(&tail(ideal, "l_m", 30));
-    let (f_hz, excess_m) = spectrum(&tail(physical, "l_m", 30))
+/// The largest line of a spectrum: (frequency, amplitude); every amplitude must be finite.
+fn largest_line(scenario: &str, what: &str, spectrum: &[(f64, f64)]) -> (f64, f64) {
+    assert!(
+        spectrum.iter().all(|(_, a)| a.is_finite()),
+        "{scenario}: {what} is not finite over the last 30 s"
+    );
+    spectrum
         .iter()
-        .zip(&ideal_arm)
-        .map(|(&(f, p), &(_, i))| (f, p - i))
-        .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        .copied()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap()
+}
+
+/// No mode of its own: over the last 30 s, between 1 and 100 Hz (below, the path's and the
+/// controller's own motion), the physical arm error's difference from the ideal engine's has no
+/// line above [`MODE_ARM_M`], and no line of a wheel's or a caster's load exceeds
+/// [`MODE_LOAD_FRACTION`] of its mean (the ideal engine has no loads).
+fn check_modes(scenario: &str, ideal: &Rows, physical: &Rows) {
+    let difference: Vec<f64> = tail(physical, "l_m", 30)
+        .iter()
+        .zip(tail(ideal, "l_m", 30))
+        .map(|(p, i)| p - i)
+        .collect();
+    let (f_hz, line_m) = largest_line(scenario, "l_m", &spectrum(&difference));
     eprintln!(
-        "{scenario}, modes: arm error's largest line over the ideal's {:.2} µm at {f_hz:.2} Hz (bound {:.0} µm)",
-        excess_m * 1e6,
+        "{scenario}, modes: largest line of the arm error's difference from the ideal {:.2} µm at {f_hz:.2} Hz (bound {:.0} µm)",
+        line_m * 1e6,
         MODE_ARM_M * 1e6
     );
     assert!(
-        excess_m < MODE_ARM_M,
-        "{scenario}: the physical arm error has a line of {excess_m} m at {f_hz} Hz that the ideal engine has not"
+        line_m < MODE_ARM_M,
+        "{scenario}: the physical arm error has a line of {line_m} m at {f_hz} Hz that the ideal engine has not"
     );
     for column in [
         "wheel_left_force",
@@ -337,9 +350,7 @@ fn check_modes(scenario: &str, ideal: &Rows, physical: &Rows) {
     ] {
         let load = tail(physical, column, 30);
         let mean_n = load.iter().map(|v| v.abs()).sum::<f64>() / load.len() as f64;
-        let (f_hz, line_n) = spectrum(&load)
-            .into_iter()
-            .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        let (f_hz, line_n) = largest_line(scenario, column, &spectrum(&load));
         eprintln!(
             "{scenario}, modes: {column} largest line {line_n:.2e} N at {f_hz:.2} Hz, {:.4} % of its mean {mean_n:.0} N (bound {:.2} %)",
             100.0 * line_n / mean_n,
@@ -348,6 +359,32 @@ fn check_modes(scenario: &str, ideal: &Rows, physical: &Rows) {
         assert!(
             line_n < MODE_LOAD_FRACTION * mean_n,
             "{scenario}: {column} has a line of {line_n} N at {f_hz} Hz ({mean_n} N mean)"
+        );
+    }
+}
+
+/// The spectrum reads a sinusoid's amplitude and frequency, on a bin and between two, over a
+/// trend and beside a slow swing below its band.
+#[test]
+fn the_mode_spectrum_reads_a_line_at_its_amplitude() {
+    for (f_hz, amplitude) in [(5.0, 2e-6), (24.55, 1e-3)] {
+        let x: Vec<f64> = (0..30_001)
+            .map(|i| {
+                let t = f64::from(i) * 1e-3;
+                amplitude * (std::f64::consts::TAU * f_hz * t).sin()
+                    + 0.03 * (std::f64::consts::TAU * 0.2 * t).sin()
+                    + 0.01 * t
+            })
+            .collect();
+        let (found_hz, found) = largest_line("synthetic", "x", &spectrum(&x));
+        assert!(
+            (found_hz - f_hz).abs() < 0.04,
+            "{found_hz} Hz for {f_hz} Hz"
+        );
+        // A line between two bins loses at most 15 % to the Hann window (1.42 dB).
+        assert!(
+            (0.84..=1.01).contains(&(found / amplitude)),
+            "{found} for {amplitude} at {f_hz} Hz"
         );
     }
 }

@@ -25,7 +25,7 @@ pub struct ContactReading {
     pub slip_m_s: f64,
     /// Whether the pair touched during the last step.
     pub touching: bool,
-    /// Centre of the contact patch in Rapier's frame (m).
+    /// Centre of the contact patch in the world frame (m).
     pub point_m: [f64; 3],
     /// Unit contact normal, from the pair's first collider toward its second.
     pub normal: [f64; 3],

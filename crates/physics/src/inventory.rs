@@ -49,7 +49,7 @@ pub struct BodyEntry {
     pub mass_kg: f64,
     /// What it is made of; the solids' masses add up to `mass_kg`.
     pub solids: Vec<SolidEntry>,
-    /// Position of its origin (m, Rapier frame).
+    /// Position of its origin (m, world frame).
     pub position_m: [f64; 3],
     /// Whether it is fixed.
     pub fixed: bool,

@@ -16,7 +16,6 @@ use crate::servo::Servo;
 use crate::spring::{PreloadSpring, SpringConstants};
 use crate::world::{mass_properties, moving_body};
 use dnmm_mechanism::{PlatformBodies, PlatformSpec};
-use nalgebra::Vector3;
 use rapier3d::prelude::*;
 
 /// Handles of the platform's parts.
@@ -95,10 +94,9 @@ impl Platform {
         theta_rad: f64,
     ) -> Self {
         let ground = world.insert_body(RigidBodyBuilder::fixed());
-        // A thick slab: thin boxes give poor contacts (rapier#305).
+        // The floor is the half-space z < 0: wherever a scenario's path leads, it is under the wheels.
         let ground_collider = world.insert_collider(
-            ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)
-                .translation(Vector::new(0.0, 0.0, -0.5))
+            ColliderBuilder::new(SharedShape::halfspace(Vector::Z))
                 .friction(1.0)
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .collision_groups(InteractionGroups::new(
@@ -329,13 +327,5 @@ impl Platform {
     pub fn caster_contacts(&self, world: &PhysicsWorld) -> [ContactReading; 2] {
         self.caster_colliders
             .map(|c| contact_reading(world, c, self.ground_collider))
-    }
-
-    /// Position of a point of the chassis frame in the world (m).
-    #[must_use]
-    pub fn world_from_chassis(&self, world: &PhysicsWorld, point: Vector3<f64>) -> Vector3<f64> {
-        crate::convert::from_rapier(
-            world.bodies[self.chassis].position() * crate::convert::to_rapier(point),
-        )
     }
 }
