@@ -1,12 +1,14 @@
 //! Cost of 1 ms of simulated time of the whole robot (platform, 3-link arm on its 1.7 m mast,
 //! two ball gears: 20 bodies, 13 rolling contacts) at a few solver settings, with all four
-//! actuators driven: the real-time factor of a physical run is 1 ms over this cost.
+//! actuators driven: the real-time factor of a physical run is 1 ms over this cost. Beside it,
+//! the same robot with its colliders off: the floor its joints set under any contact model.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dnmm_engine::Engine;
 use dnmm_mechanism::SolverSettings;
+use dnmm_physics::rapier3d::prelude::Vector;
 use dnmm_physics::rigs::robot::driven_robot;
 
 fn bench(c: &mut Criterion) {
@@ -40,6 +42,21 @@ fn bench(c: &mut Criterion) {
             settings.pgs_iterations
         );
         let mut engine = driven_robot(settings).unwrap();
+        group.bench_function(&label, |b| b.iter(|| engine.step(1e-3)));
+    }
+    group.finish();
+
+    // The floor under the default setting: the same robot and drive with every collider off and
+    // no gravity, so only its bodies, joints, springs and servos are stepped.
+    let mut group = c.benchmark_group("robot-step-without-contacts");
+    group.sample_size(30);
+    for substeps in [10, 1] {
+        let mut engine = driven_robot(setting(1e-3, substeps, 6)).unwrap();
+        engine.world.gravity = Vector::ZERO;
+        for (_, collider) in engine.world.colliders.iter_mut() {
+            collider.set_enabled(false);
+        }
+        let label = format!("1ms-of-sim/dt1ms-{substeps}sub-6pgs");
         group.bench_function(&label, |b| b.iter(|| engine.step(1e-3)));
     }
     group.finish();
