@@ -10,21 +10,15 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use dnmm_control::PlatformPose;
-use dnmm_mechanism::{Mount, PhysicalSpec, Robot};
+use dnmm_mechanism::{PhysicalSpec, Robot};
 use dnmm_physics::engine::PhysicalEngine;
-
-const JOINTS_23_RAD: [f64; 2] = [0.6732, -1.047];
+use dnmm_physics::rigs::robot::{LINK_LENGTHS_M, MOUNT, START_RAD};
 
 fn engine(wheel_preload_n: f64, q1_rad: f64) -> PhysicalEngine {
     let mut spec = PhysicalSpec::default();
     spec.platform.wheel_preload_n = wheel_preload_n;
-    // The built-in scenarios' mount: on the mast, clear of the chassis and the floor.
-    let mount = Mount {
-        forward_m: 0.0,
-        height_m: 1.7,
-    };
-    let robot = Robot::new(spec, vec![0.65, 0.65, 0.2], mount).unwrap();
-    let q = [q1_rad, JOINTS_23_RAD[0], JOINTS_23_RAD[1]];
+    let robot = Robot::new(spec, LINK_LENGTHS_M.to_vec(), MOUNT).unwrap();
+    let q = [q1_rad, START_RAD[1], START_RAD[2]];
     PhysicalEngine::new(robot, PlatformPose::default(), &q).unwrap()
 }
 
