@@ -28,34 +28,6 @@ impl ArmInput {
     }
 }
 
-/// Where the arm's base sits on the platform. The arm moves in the vertical plane that contains
-/// the platform's heading (docs/paper-conventions.md §4): its x axis is the heading, its z axis points up.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ArmMount {
-    /// Offset of the base ahead of the platform's reference point M (m).
-    pub forward_m: f64,
-    /// Height of the base (joint 1 axis) above the ground (m).
-    pub height_m: f64,
-}
-
-impl ArmMount {
-    /// A point (x, z) of the arm base plane in the world (m): the platform pose carries the arm.
-    #[must_use]
-    pub fn world_from_base_m(
-        &self,
-        pose: &crate::platform::PlatformPose,
-        point_in_base_m: Vector2<f64>,
-    ) -> nalgebra::Vector3<f64> {
-        let (sin, cos) = pose.theta_rad.sin_cos();
-        let ahead_m = self.forward_m + point_in_base_m.x;
-        nalgebra::Vector3::new(
-            pose.x_m + ahead_m * cos,
-            pose.y_m + ahead_m * sin,
-            self.height_m + point_in_base_m.y,
-        )
-    }
-}
-
 /// Link lengths and gear ratios of an n-link arm with n − 1 ball gears.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmGeometry {

@@ -6,7 +6,7 @@
 //! nonholonomic n-pendulum driven through Nakamura–Chung–Sørdalen gears, its Frenet matrices
 //! K_l, K_s for any n and the paper's two arm laws; exact bounded-input steering of the 3-link
 //! arm and the "steer, then follow" strategy that makes the laws converge under actuator limits;
-//! actuator limits.
+//! actuator limits; the arm's mount on the platform and the arm base frame K_0 it gives.
 //!
 //! What is not: no integration, no I/O, no physics. f64 and nalgebra only; every function is a
 //! function of its arguments, so the ideal and physical engines share it unchanged.
@@ -16,18 +16,20 @@ pub mod arm;
 pub mod controller;
 pub mod error;
 pub mod limits;
+pub mod mount;
 pub mod path;
 pub mod platform;
 pub mod steer;
 pub mod strategy;
 
-pub use arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, ArmMount, LinkSums};
+pub use arm::{ArmErrors, ArmGeometry, ArmInput, ArmJacobians, ArmLaw, LinkSums};
 pub use controller::{
     ArmPolicy, Command, ControlOutput, Controller, ControllerState, Observation, PlatformPolicy,
     Sensors,
 };
 pub use error::ControlError;
 pub use limits::{ActuatorLimits, PlatformAccel};
+pub use mount::ArmMount;
 pub use path::{Circle, Composite, Line, Path, PathFrame, Projection, SegmentSpec, Turn};
 pub use platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
 pub use strategy::{

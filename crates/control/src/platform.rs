@@ -4,7 +4,7 @@
 use crate::angle::{sinc, wrap_to_pi};
 use crate::error::ControlError;
 use crate::path::{Path, Projection};
-use nalgebra::Vector2;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 
 /// Pose of the platform's reference point M (the axle midpoint) in the world plane.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -22,6 +22,15 @@ impl PlatformPose {
     #[must_use]
     pub fn position_m(&self) -> Vector2<f64> {
         Vector2::new(self.x_m, self.y_m)
+    }
+
+    /// The platform frame in the world: origin at M on the ground, x along the heading, z up.
+    #[must_use]
+    pub fn world_from_platform(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(self.x_m, self.y_m, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.theta_rad),
+        )
     }
 }
 

@@ -17,7 +17,7 @@ pub use integrate::Workspace;
 
 use dnmm_control::{ArmGeometry, ArmMount, Command, PlatformPose, Sensors};
 use dnmm_engine::{Engine, EngineError, EngineKind, Pose3, Shape, VisualBody};
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// How the ideal engine integrates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -294,11 +294,12 @@ impl Engine for IdealEngine {
     fn visual_poses(&self, out: &mut Vec<Pose3>) {
         out.clear();
         let v = &self.visual;
-        let (x, y, theta) = (self.state[0], self.state[1], self.state[2]);
-        let chassis = Isometry3::from_parts(
-            Translation3::new(x, y, v.wheel_radius_m),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
-        );
+        let pose = PlatformPose {
+            x_m: self.state[0],
+            y_m: self.state[1],
+            theta_rad: self.state[2],
+        };
+        let chassis = Translation3::new(0.0, 0.0, v.wheel_radius_m) * pose.world_from_platform();
         out.push(pose3(&chassis));
         if let Some(([bottom, top], _)) = v.mast_m {
             // Capsules lie along their frame's x: turned onto the chassis' z.
@@ -326,17 +327,8 @@ impl Engine for IdealEngine {
                 );
             out.push(pose3(&wheel));
         }
-        // K_0: x forward, y up, z = −Y of the chassis; the chassis origin is at axle height.
-        let k0 = chassis
-            * Isometry3::from_parts(
-                Translation3::new(v.mount.forward_m, 0.0, v.mount.height_m - v.wheel_radius_m),
-                UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
-                    Vector3::x(),
-                    Vector3::z(),
-                    -Vector3::y(),
-                ])),
-            );
-        let mut frame = k0;
+        // K_0 on the chassis, whose origin is M at axle height.
+        let mut frame = chassis * v.mount.chassis_from_k0(v.wheel_radius_m);
         let mut joints = Vec::with_capacity(self.arm.n_joints());
         for (l, th) in self.arm.link_lengths_m().iter().zip(&self.state[3..]) {
             frame *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *th);

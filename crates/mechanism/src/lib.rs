@@ -17,39 +17,15 @@ mod parts;
 mod spec;
 mod validate;
 
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-
 pub use error::MechanismError;
 pub use layout::{ArmLayout, CosineShaft, GearLayout, rolling_ratio};
 pub use parts::{ArmBodies, GearBodies, MAST_RADIUS_M, MAST_SIDE_OFFSET_M, PlatformBodies};
 pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
 pub use validate::{Range, validate};
 
-/// Where the arm's base sits on the chassis.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Mount {
-    /// Ahead of the axle midpoint M (m).
-    pub forward_m: f64,
-    /// Above the ground (m).
-    pub height_m: f64,
-}
-
-impl Mount {
-    /// The arm base frame K_0 in the chassis frame: x forward, y up, z = n̂ = −Y (right), at
-    /// the mount point; the chassis origin is M at the height of wheels of `wheel_radius_m`.
-    #[must_use]
-    pub fn chassis_from_k0(&self, wheel_radius_m: f64) -> Isometry3<f64> {
-        let rot = UnitQuaternion::from_matrix(&Matrix3::from_columns(&[
-            Vector3::x(),
-            Vector3::z(),
-            -Vector3::y(),
-        ]));
-        Isometry3::from_parts(
-            Translation3::new(self.forward_m, 0.0, self.height_m - wheel_radius_m),
-            rot,
-        )
-    }
-}
+/// Where the arm's base sits on the chassis, and the arm base frame K_0 it gives
+/// ([`Mount::chassis_from_k0`]): the controllers' [`dnmm_control::ArmMount`], one definition.
+pub use dnmm_control::ArmMount as Mount;
 
 /// A validated robot: its description, the arm's links and mount, and the layout they give.
 /// The only way to get one is [`Robot::new`], so every field is in its domain.
