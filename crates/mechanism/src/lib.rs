@@ -14,6 +14,7 @@ mod layout;
 pub mod mass;
 pub mod material;
 mod parts;
+pub mod range;
 mod spec;
 mod validate;
 
@@ -21,7 +22,8 @@ pub use error::MechanismError;
 pub use layout::{ArmLayout, CosineShaft, GearLayout, rolling_ratio};
 pub use parts::{ArmBodies, GearBodies, MAST_RADIUS_M, MAST_SIDE_OFFSET_M, PlatformBodies};
 pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
-pub use validate::{Range, validate};
+pub use range::{Count, Range};
+pub use validate::{domain, validate};
 
 /// Where the arm's base sits on the chassis, and the arm base frame K_0 it gives
 /// ([`Mount::chassis_from_k0`]): the controllers' [`dnmm_control::ArmMount`], one definition.

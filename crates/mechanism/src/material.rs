@@ -3,7 +3,7 @@
 //! constants and the static contact-pressure limit (Hertz checks of the rolling contacts), and
 //! the published friction range of each pair of materials that touch.
 
-use crate::validate::Range;
+use crate::range::Range;
 
 /// A material with its published properties.
 #[derive(Clone, Copy, Debug, PartialEq)]

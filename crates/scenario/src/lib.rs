@@ -5,10 +5,12 @@
 //! value. The `[physical]` section is the mechanism crate's description, embedded as it is.
 //! Not here: engines (the scenario describes a run; the engines are built from it above).
 
+mod bounds;
 mod build;
 mod error;
 mod load;
 mod physical;
+mod ranges;
 mod types;
 
 pub use build::{Built, Engines};

@@ -8,6 +8,7 @@
 //! length or gain. Some fields have further checks that involve other fields (the control
 //! period is at most the duration, Λ is positive definite, …); those are written too.
 
+use crate::bounds::TUNING;
 use dnmm_control::StrategyTuning;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
@@ -306,7 +307,8 @@ pub enum ArmStrategyKind {
 
 /// Parameters of the arm strategy (`[arm.strategy]`, every field optional): its kind, its
 /// bounds, and the gains and thresholds of [`StrategyTuning`] (`steer_gain`, `tolerance_rad`,
-/// …), flat in the same table under the names and ranges documented there.
+/// …), flat in the same table under the names and ranges documented there and listed in the
+/// scenario's table of them (`bounds::TUNING`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ArmStrategy {
     /// `paper` or `steer-then-follow`.
@@ -321,8 +323,8 @@ pub struct ArmStrategy {
     pub tuning: StrategyTuning,
 }
 
-/// One table, read key by key: the tuning's fields are set by name, so they are declared once,
-/// in the control crate (serde's `flatten` cannot be combined with refusing unknown keys).
+/// One table, read key by key: the tuning's fields are found by name in the one table of them,
+/// `bounds::TUNING` (serde's `flatten` cannot be combined with refusing unknown keys).
 impl<'de> Deserialize<'de> for ArmStrategy {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         struct Fields;
@@ -340,12 +342,13 @@ impl<'de> Deserialize<'de> for ArmStrategy {
                         "kind" => strategy.kind = map.next_value()?,
                         "u_max_rad_s" => strategy.u_max_rad_s = Some(map.next_value()?),
                         "accel_max_rad_s2" => strategy.accel_max_rad_s2 = Some(map.next_value()?),
-                        name => match strategy.tuning.field_mut(name) {
-                            Some(field) => *field = map.next_value()?,
+                        name => match TUNING.iter().find(|f| f.name == name) {
+                            Some(f) => *(f.field)(&mut strategy.tuning) = map.next_value()?,
                             None => {
+                                let names: Vec<&str> = TUNING.iter().map(|f| f.name).collect();
                                 return Err(de::Error::custom(format!(
                                     "unknown field `{name}`, expected `kind`, `u_max_rad_s`, `accel_max_rad_s2` or one of `{}`",
-                                    StrategyTuning::FIELDS.join("`, `")
+                                    names.join("`, `")
                                 )));
                             }
                         },

@@ -1,5 +1,6 @@
-//! The strategy's gains and thresholds, by the names the scenario file gives them (a reader
-//! sets them by name, so the file's schema is declared once, here).
+//! The strategy's gains and thresholds, named as the scenario file's `[arm.strategy]` names them.
+//! The scenario crate's one table of them (name, range, field) reads, checks and lists them; a
+//! test there names every field here, so a new one cannot be left out of it.
 
 /// The strategy's gains and thresholds: every one a real number, named as the scenario file's
 /// `[arm.strategy]` names it, with the range the scenario accepts.
@@ -44,53 +45,5 @@ impl Default for StrategyTuning {
             follow_integral_per_s2: 0.0,
             local_integral_per_s2: 0.0,
         }
-    }
-}
-
-impl StrategyTuning {
-    /// The names of the fields, in declaration order.
-    pub const FIELDS: [&'static str; 9] = [
-        "steer_gain",
-        "tolerance_rad",
-        "replan_sigma",
-        "local_timeout_s",
-        "landing_l_m",
-        "follow_lambda_per_s",
-        "follow_replan_l_m",
-        "follow_integral_per_s2",
-        "local_integral_per_s2",
-    ];
-
-    /// Every field with its name, in declaration order.
-    #[must_use]
-    pub fn values(&self) -> [(&'static str, f64); 9] {
-        [
-            ("steer_gain", self.steer_gain),
-            ("tolerance_rad", self.tolerance_rad),
-            ("replan_sigma", self.replan_sigma),
-            ("local_timeout_s", self.local_timeout_s),
-            ("landing_l_m", self.landing_l_m),
-            ("follow_lambda_per_s", self.follow_lambda_per_s),
-            ("follow_replan_l_m", self.follow_replan_l_m),
-            ("follow_integral_per_s2", self.follow_integral_per_s2),
-            ("local_integral_per_s2", self.local_integral_per_s2),
-        ]
-    }
-
-    /// The field called `name` (a reader of a file sets fields by name), `None` for no such
-    /// field.
-    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "steer_gain" => &mut self.steer_gain,
-            "tolerance_rad" => &mut self.tolerance_rad,
-            "replan_sigma" => &mut self.replan_sigma,
-            "local_timeout_s" => &mut self.local_timeout_s,
-            "landing_l_m" => &mut self.landing_l_m,
-            "follow_lambda_per_s" => &mut self.follow_lambda_per_s,
-            "follow_replan_l_m" => &mut self.follow_replan_l_m,
-            "follow_integral_per_s2" => &mut self.follow_integral_per_s2,
-            "local_integral_per_s2" => &mut self.local_integral_per_s2,
-            _ => return None,
-        })
     }
 }
