@@ -21,8 +21,8 @@ mod validate;
 pub use error::MechanismError;
 pub use layout::{ArmLayout, CosineShaft, GearLayout, rolling_ratio};
 pub use parts::{ArmBodies, GearBodies, MAST_RADIUS_M, MAST_SIDE_OFFSET_M, PlatformBodies};
-pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
 pub use range::{Count, Range};
+pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
 pub use validate::{domain, validate};
 
 /// Where the arm's base sits on the chassis, and the arm base frame K_0 it gives
