@@ -416,3 +416,23 @@ fn a_closed_composite_route_is_followed_lap_after_lap() {
         "s jumps"
     );
 }
+
+#[test]
+fn a_physics_step_too_small_for_the_control_period_is_refused() {
+    // 1e-300 s is a "whole number" (1e297) of steps per 1 ms period: accepted, the run would
+    // never end.
+    rejects(
+        &["check", "--set", "physical.solver.dt_s=1e-300"],
+        &["physical.solver.dt_s", "1e-300", "10000"],
+    );
+    rejects(
+        &[
+            "run",
+            "--engine",
+            "physical",
+            "--set",
+            "physical.solver.dt_s=1e-300",
+        ],
+        &["physical.solver.dt_s", "--set physical.solver.dt_s=1e-300"],
+    );
+}

@@ -6,6 +6,11 @@ use crate::error::ScenarioError;
 use crate::types::Scenario;
 use dnmm_mechanism::{MechanismError, Mount, Robot};
 
+/// Most physics steps one control period may take: a finer `physical.solver.dt_s` is refused,
+/// since a run at this bound already runs thousands of times slower than real time (and one
+/// at 1e-300 s would never end).
+pub const MAX_PHYSICS_STEPS_PER_PERIOD: u32 = 10_000;
+
 impl Scenario {
     /// Checks the `[physical]` section against the arm's links and mount and builds the robot's
     /// validated description.
@@ -28,7 +33,7 @@ impl Scenario {
     }
 
     /// Checks that the control period is a whole number of physics steps, as a physical run
-    /// needs.
+    /// needs, and at most [`MAX_PHYSICS_STEPS_PER_PERIOD`] of them.
     ///
     /// # Errors
     /// A period that is not.
@@ -36,6 +41,18 @@ impl Scenario {
         let dt_s = self.physical.solver.dt_s;
         let period_s = self.simulation.control_period_s;
         let ratio = period_s / dt_s;
+        if ratio.round() > f64::from(MAX_PHYSICS_STEPS_PER_PERIOD) {
+            return Err(ScenarioError::Invalid {
+                file: file.to_owned(),
+                field: "physical.solver.dt_s".to_owned(),
+                value: format!("{dt_s:e}"),
+                reason: format!(
+                    "the control period {period_s} s would take {ratio:.3e} physics steps; at \
+                     most {MAX_PHYSICS_STEPS_PER_PERIOD} per period are allowed (dt_s >= {:e} s)",
+                    period_s / f64::from(MAX_PHYSICS_STEPS_PER_PERIOD)
+                ),
+            });
+        }
         if (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) || ratio.round() < 1.0 {
             return Err(ScenarioError::Invalid {
                 file: file.to_owned(),
