@@ -312,6 +312,12 @@ pub trait TickSink {
     fn wants_poses(&self) -> bool {
         false
     }
+    /// Whether the run should end now, asked before every tick after the first (e.g. the user
+    /// interrupted it). The runner then ends the run there, as at the end of its duration, and
+    /// says so in [`RunReport::interrupted_at_s`].
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
 
 /// A sink that keeps nothing (for benchmarks and runs that only want the report).
@@ -357,6 +363,9 @@ impl TickSink for FanOut<'_> {
     }
     fn wants_poses(&self) -> bool {
         self.sinks.iter().any(|s| s.wants_poses())
+    }
+    fn stop_requested(&self) -> bool {
+        self.sinks.iter().any(|s| s.stop_requested())
     }
     fn finish(&mut self) -> Result<(), SinkError> {
         // Flush every sink even if one fails; report the first failure.

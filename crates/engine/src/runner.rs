@@ -201,6 +201,9 @@ impl EngineReport {
 pub struct RunReport {
     /// One per engine, in the order given.
     pub engines: Vec<EngineReport>,
+    /// When a sink asked the run to stop before its duration ([`TickSink::stop_requested`]):
+    /// the time of the last tick logged (s).
+    pub interrupted_at_s: Option<f64>,
 }
 
 /// A run that could not be carried out (sinks failing); engine trouble is in the reports.
@@ -235,7 +238,8 @@ struct Lane<'e> {
 
 /// Runs `engines` in lockstep under `controller` for the given duration, logging every tick
 /// to `sink`. An engine whose run fails stops (reported in its [`EngineReport`]); the others go
-/// on. The sink is finished (flushed) in every case.
+/// on. A sink may end the run early ([`TickSink::stop_requested`]). The sink is finished
+/// (flushed) in every case.
 ///
 /// # Errors
 /// A sink failure (after flushing what it can) or a joint count mismatch.
@@ -291,25 +295,30 @@ pub fn run(
         .collect();
     let result = drive(&mut lanes, &infos, controller, options, sink);
     let finished = sink.finish();
-    result?;
+    let interrupted_at_s = result?;
     finished?;
     Ok(RunReport {
         engines: lanes.into_iter().map(|l| l.report).collect(),
+        interrupted_at_s,
     })
 }
 
+/// Runs the ticks; `Some(t_s)` of the last tick logged when a sink asked to stop.
 fn drive(
     lanes: &mut [Lane<'_>],
     infos: &[EngineInfo],
     controller: &Controller,
     options: &RunOptions,
     sink: &mut dyn TickSink,
-) -> Result<(), RunError> {
+) -> Result<Option<f64>, RunError> {
     sink.begin(infos)?;
     let wants_poses = sink.wants_poses();
     let periods = options.periods();
     let dt = options.control_period_s;
     for k in 0..=periods {
+        if k > 0 && sink.stop_requested() {
+            return Ok(Some((k - 1) as f64 * dt));
+        }
         let t_s = k as f64 * dt;
         let mut any_active = false;
         for (index, lane) in lanes.iter_mut().enumerate() {
@@ -357,7 +366,7 @@ fn drive(
             break;
         }
     }
-    Ok(())
+    Ok(None)
 }
 
 fn stop_reason(t_s: f64, out: &ControlOutput) -> Option<StopReason> {
