@@ -1,12 +1,14 @@
 //! The command line as a user meets it: the paper scenarios run and write the CSV contract, and
 //! every kind of bad input gets one clear message naming the file, the field and the value,
 //! exit code 2 and no panic. A run that leaves a Frenet region stops cleanly with exit code 1
-//! and keeps the CSV written so far.
+//! and keeps the CSV written so far; one interrupted by SIGINT or SIGTERM stops at the next
+//! tick, says where, keeps every output and exits 130 or 143.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 mod common;
 
@@ -434,5 +436,122 @@ fn a_physics_step_too_small_for_the_control_period_is_refused() {
             "physical.solver.dt_s=1e-300",
         ],
         &["physical.solver.dt_s", "--set physical.solver.dt_s=1e-300"],
+    );
+}
+
+/// Starts a 60 s physical run writing a CSV (and a recording with `save`), sends `signal` (by
+/// `kill`) once rows arrive, and checks the clean stop: exit `code`, the summary, a line naming
+/// the signal and the simulated time, and a CSV that ends on a whole row at that time; returns
+/// that time.
+fn interrupted_run_stops_cleanly(signal: &str, code: i32, save: Option<&Path>) -> f64 {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let destination = match save {
+        Some(rrd) => vec!["--save", rrd.to_str().unwrap()],
+        None => vec!["--headless"],
+    };
+    let mut child = Command::new(BIN)
+        .arg("run")
+        .args(destination)
+        .args([
+            "--scenario",
+            "bounded-orientation",
+            "--engine",
+            "physical",
+            "--duration",
+            "60",
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 3 {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended before the signal: {status}");
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "no CSV rows after 300 s"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let sent = Command::new("kill")
+        .args(["-s", signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let err = stderr(&out);
+    assert_eq!(
+        out.status.code(),
+        Some(code),
+        "SIG{signal}: {:?}\n{stdout}\n{err}",
+        out.status
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        stdout.contains("[physical]") && stdout.contains("ticks to t ="),
+        "{stdout}"
+    );
+    let prefix = format!("interrupted by SIG{signal}: stopped at t = ");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with(&prefix))
+        .unwrap_or_else(|| panic!("no `{prefix}` line: {err}"));
+    let said_s: f64 = line[prefix.len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.ends_with('\n'), "the CSV ends inside a row");
+    let header_cells = text.lines().next().unwrap().split(',').count();
+    let last = text.lines().last().unwrap();
+    let cells: Vec<&str> = last.split(',').collect();
+    assert_eq!(cells.len(), header_cells, "{last}");
+    let last_s: f64 = cells[1].parse().unwrap();
+    assert!(
+        (last_s - said_s).abs() < 2e-3 && last_s < 59.0,
+        "the CSV ends at t = {last_s} s, the message says {said_s} s"
+    );
+    said_s
+}
+
+#[test]
+fn sigint_stops_a_headless_run_at_the_next_tick_with_exit_130() {
+    interrupted_run_stops_cleanly("INT", 130, None);
+}
+
+#[test]
+fn sigterm_stops_a_recorded_run_at_the_next_tick_with_exit_143() {
+    // With a recording: it is flushed whole, its last logged tick within `--log-every` (10)
+    // ticks of the stop.
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let stopped_s = interrupted_run_stops_cleanly("TERM", 143, Some(&rrd));
+    let file = std::io::BufReader::new(std::fs::File::open(&rrd).unwrap());
+    let mut last_ns = i64::MIN;
+    for msg in rerun::external::re_log_encoding::DecoderApp::decode_lazy(file) {
+        let rerun::log::LogMsg::ArrowMsg(_, arrow) = msg.unwrap() else {
+            continue;
+        };
+        let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).unwrap();
+        if let Some((_, times)) = chunk
+            .timelines()
+            .iter()
+            .find(|(n, _)| n.as_str() == "sim_time")
+        {
+            last_ns = last_ns.max(times.times_raw().iter().copied().max().unwrap_or(i64::MIN));
+        }
+    }
+    let last_s = last_ns as f64 * 1e-9;
+    assert!(
+        (stopped_s - last_s).abs() <= 0.011,
+        "the recording ends at t = {last_s} s, the run stopped at {stopped_s} s"
     );
 }

@@ -3,11 +3,15 @@
 //! what happened (final errors, peak inputs, singular passages).
 //!
 //! Exit codes ([`exit`]): 0 the run completed; 1 it stopped early (left a Frenet region,
-//! diverged) or an output could not be written; 2 bad input (scenario file, override, flag).
+//! diverged) or an output could not be written; 2 bad input (scenario file, override, flag);
+//! 130 (SIGINT, Ctrl-C) or 143 (SIGTERM): `dnmm run` was interrupted, stopped at the next tick
+//! with its outputs flushed and its summary printed ([`interrupt`]; a second signal ends it at
+//! once).
 //! One module per command; none imports this dispatcher.
 
 mod args;
 mod exit;
+mod interrupt;
 mod inventory;
 mod progress;
 mod report;

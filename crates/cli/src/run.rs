@@ -1,5 +1,6 @@
 //! `dnmm run` (and `dnmm` alone): one scenario on the chosen engines, streamed to the viewer,
-//! recorded or headless, with an optional CSV of every tick.
+//! recorded or headless, with an optional CSV of every tick. SIGINT or SIGTERM stops it at the
+//! next tick, its outputs complete up to there ([`crate::interrupt`]).
 
 use crate::args::RunArgs;
 use crate::exit::{Failure, RUNTIME, input, runtime};
@@ -8,8 +9,14 @@ use dnmm_engine::{CsvSink, FanOut, NullSink, TickSink};
 use std::io::BufWriter;
 use std::process::ExitCode;
 
-/// Runs the scenario; exit 1 when an engine stopped early.
+/// Runs the scenario; exit 1 when an engine stopped early, 130 or 143 when interrupted.
 pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
+    if let Err(e) = crate::interrupt::install() {
+        eprintln!(
+            "warning: cannot catch SIGINT and SIGTERM ({e}): an interrupted run will end \
+             without its summary"
+        );
+    }
     let mut session = args.scenario.session(args.engine.engines())?;
     let name = session.name().to_owned();
     for w in &session.built().warnings {
@@ -39,6 +46,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         None => None,
     };
     let mut null = NullSink;
+    let mut stop = crate::interrupt::StopOnSignal;
     let mut viewer = crate::stream::open(args, &name, session.scenario(), session.built())?;
     let mut progress = crate::progress::Progress::new(session.options().duration_s, args.quiet);
     let started = std::time::Instant::now();
@@ -52,6 +60,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             sinks.push(&mut v.sink);
         }
         sinks.push(&mut progress);
+        sinks.push(&mut stop);
         session.run(&mut sinks as &mut dyn TickSink)
     };
     let wall_s = started.elapsed().as_secs_f64();
@@ -90,6 +99,16 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         .collect();
     for s in &stopped {
         eprintln!("stopped early: {s}");
+    }
+    // Only the handler's sink asks to stop, so a stop has a signal behind it.
+    if let Some((t_s, signal)) = report.interrupted_at_s.zip(crate::interrupt::received()) {
+        eprintln!(
+            "interrupted by {}: stopped at t = {t_s:.3} s of {} s simulated; the summary and \
+             every output end there",
+            signal.name(),
+            session.options().duration_s
+        );
+        return Ok(ExitCode::from(signal.exit_code()));
     }
     if let Some(v) = viewer {
         v.keep_serving();

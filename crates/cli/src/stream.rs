@@ -2,7 +2,7 @@
 //! at a URL (`--connect`, checked to answer), a viewer already listening on the default port,
 //! a native viewer spawned when one is installed and a display exists, else (or with `--web`)
 //! the bundled web viewer served on localhost (its URL printed, kept serving after the run
-//! until interrupted).
+//! until SIGINT or SIGTERM; the exit code is then the run's).
 //! A stream that would silently drop data is never opened.
 
 use crate::args::RunArgs;
@@ -24,16 +24,16 @@ pub struct Viewer {
 }
 
 impl Viewer {
-    /// After the run: a web viewer keeps serving until the process is interrupted, so the
-    /// user can still look; every other destination is complete once the stream is dropped.
+    /// After the run: a web viewer keeps serving until SIGINT or SIGTERM, so the user can
+    /// still look; every other destination is complete once the stream is dropped.
     pub fn keep_serving(self) {
         if self.web.is_some() {
             println!(
                 "the web viewer keeps serving at {} — press Ctrl-C to stop",
                 self.destination
             );
-            loop {
-                std::thread::park();
+            while crate::interrupt::received().is_none() {
+                std::thread::sleep(Duration::from_millis(100));
             }
         }
     }

@@ -1,7 +1,6 @@
 //! Readings of rolling contacts: normal force and slip of a collider pair, and the spin of
 //! one body relative to another.
 
-use crate::convert::f64_of;
 use rapier3d::prelude::*;
 
 /// Angular velocity of `body` relative to `reference` about a world axis (rad/s).
@@ -13,7 +12,7 @@ pub fn relative_spin(
     axis_world: Vector,
 ) -> f64 {
     let w = world.bodies[body].angvel() - world.bodies[reference].angvel();
-    f64_of(w.dot(axis_world))
+    w.dot(axis_world)
 }
 
 /// What one rolling contact is doing.
@@ -53,7 +52,7 @@ pub fn contact_reading(
         return ContactReading::default();
     };
     let dt = world.integration_parameters.dt;
-    let normal_force_n = f64_of(pair.total_impulse_magnitude() / dt);
+    let normal_force_n = pair.total_impulse_magnitude() / dt;
     // The slip of the contact is the relative motion at the centre of its patch: a wide tyre
     // turning on the spot also scrubs at the patch's edges, a spin about the normal that is
     // not slip of the wheel.
@@ -74,19 +73,19 @@ pub fn contact_reading(
                 (p1 + p2) * 0.5
             })
             .sum();
-        let p = sum / points.len() as Real;
+        let p = sum / points.len() as f64;
         let v = |h: Option<RigidBodyHandle>| {
             h.and_then(|h| world.bodies.get(h))
                 .map_or(Vector::ZERO, |b| b.velocity_at_point(p))
         };
         let rel = v(m.data.rigid_body2) - v(m.data.rigid_body1);
         let tangential = rel - n * rel.dot(n);
-        slip_m_s = slip_m_s.max(f64_of(tangential.length()));
+        slip_m_s = slip_m_s.max(tangential.length());
         point += p;
         normal += n * sign;
         patches += 1.0;
     }
-    let v3 = |v: Vector| [f64_of(v.x), f64_of(v.y), f64_of(v.z)];
+    let v3 = |v: Vector| [v.x, v.y, v.z];
     ContactReading {
         normal_force_n,
         slip_m_s,

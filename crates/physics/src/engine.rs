@@ -8,10 +8,9 @@
 use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
 use crate::contact::touching;
-use crate::convert::{f64_of, real_of};
 use crate::platform::Platform;
 use crate::world::new_world;
-use dnmm_control::{Command, PlatformPose, Sensors};
+use dnmm_control::{ArmGeometry, ArmInput, Command, PlatformPose, Sensors};
 use dnmm_engine::{
     ContactForce, Diagnostic, DiagnosticKind, Engine, EngineError, EngineKind, Pose3, Shape,
     VisualBody,
@@ -32,9 +31,11 @@ pub struct PhysicalEngine {
     /// The arm's parts.
     pub arm: Arm,
     robot: Robot,
+    /// The ideal arm with the scene's gear ratios: (3)–(4) predict the gears' output rates.
+    geometry: ArmGeometry,
     t_s: f64,
     sensors: Sensors,
-    u2_rad_s: f64,
+    arm_input: ArmInput,
     last_joint_rates: Vec<f64>,
     diagnostic_columns: Vec<Diagnostic>,
     /// What is drawn: body, offset in the body, and the visual's description.
@@ -61,7 +62,7 @@ impl PhysicalEngine {
     ///
     /// # Errors
     /// A start that does not fit the robot: not one joint angle per link, or a non-finite
-    /// pose or angle.
+    /// pose or angle; gear ratios the ideal model rejects.
     pub fn new(robot: Robot, pose: PlatformPose, joints_rad: &[f64]) -> Result<Self, PhysicsError> {
         let links = robot.link_lengths_m().len();
         if joints_rad.len() != links {
@@ -94,6 +95,7 @@ impl PhysicalEngine {
             joints_rad: joints_rad.to_vec(),
         };
         let mut arm = Arm::build(&mut world, &robot, &placement);
+        let geometry = ArmGeometry::new(robot.link_lengths_m().to_vec(), arm.gear_ratios.clone())?;
         platform.drive(&mut world, 0.0, 0.0);
         arm.assemble(&mut world, ASSEMBLY_STEPS, &mut platform.suspension);
         // The wheels rolled a little while the arm settled: hold where they are now.
@@ -167,9 +169,10 @@ impl PhysicalEngine {
             platform,
             arm,
             robot,
+            geometry,
             t_s: 0.0,
             sensors,
-            u2_rad_s: 0.0,
+            arm_input: ArmInput::default(),
             last_joint_rates: vec![0.0; n],
             diagnostic_columns,
             visuals: Vec::new(),
@@ -218,7 +221,7 @@ impl PhysicalEngine {
         {
             out.push((
                 *link,
-                Pose::from_translation(Vector::new(0.5 * real_of(*l), 0.0, 0.0)),
+                Pose::from_translation(Vector::new(0.5 * *l, 0.0, 0.0)),
                 VisualBody {
                     path: format!("arm/link_{}", i + 1),
                     shape: Shape::Capsule {
@@ -258,7 +261,7 @@ impl PhysicalEngine {
                 VisualBody {
                     path,
                     shape: Shape::Sphere {
-                        radius_m: f64_of(ball.radius),
+                        radius_m: ball.radius,
                     },
                 },
             ));
@@ -372,7 +375,7 @@ impl PhysicalEngine {
             theta_rad: th,
         };
         let joints = self.arm.joint_angles(&self.world, self.platform.chassis);
-        let dt = f64_of(self.world.integration_parameters.dt);
+        let dt = self.world.integration_parameters.dt;
         for (r, (q, p)) in self
             .last_joint_rates
             .iter_mut()
@@ -389,10 +392,7 @@ impl PhysicalEngine {
             .bodies
             .iter()
             .fold([0.0, 0.0], |[v, w], (_, body)| {
-                [
-                    v.max(f64_of(body.linvel().length())),
-                    w.max(f64_of(body.angvel().length())),
-                ]
+                [v.max(body.linvel().length()), w.max(body.angvel().length())]
             })
     }
 
@@ -400,7 +400,7 @@ impl PhysicalEngine {
     /// guard's bound.
     #[must_use]
     pub fn speed_cap_m_s(&self) -> f64 {
-        f64_of(self.world.integration_parameters.max_linear_velocity())
+        self.world.integration_parameters.max_linear_velocity()
     }
 
     /// The first arm part that touches what it must not, named: a link or counterweight on the
@@ -504,10 +504,10 @@ impl Engine for PhysicalEngine {
         );
         self.arm
             .drive(&mut self.world, command.arm.u1_rad_s, command.arm.u2_rad_s);
-        self.u2_rad_s = command.arm.u2_rad_s;
+        self.arm_input = command.arm;
     }
     fn step(&mut self, dt_s: f64) -> Result<(), EngineError> {
-        let h = f64_of(self.world.integration_parameters.dt);
+        let h = self.world.integration_parameters.dt;
         let steps = (dt_s / h).round().max(1.0) as u64;
         for _ in 0..steps {
             self.platform.step_servos(&mut self.world);
@@ -535,12 +535,8 @@ impl Engine for PhysicalEngine {
             let p = *self.world.bodies[*body].position() * *offset;
             let q = p.rotation;
             out.push(Pose3 {
-                translation_m: [
-                    f64_of(p.translation.x),
-                    f64_of(p.translation.y),
-                    f64_of(p.translation.z),
-                ],
-                rotation_xyzw: [f64_of(q.x), f64_of(q.y), f64_of(q.z), f64_of(q.w)],
+                translation_m: [p.translation.x, p.translation.y, p.translation.z],
+                rotation_xyzw: [q.x, q.y, q.z, q.w],
             });
         }
     }
@@ -573,14 +569,20 @@ impl Engine for PhysicalEngine {
             out.extend([c.normal_force_n, c.slip_m_s]);
         }
         out.extend(self.arm.spring_strokes(&self.world));
-        // Ratio error of gear i: measured θ̇_{i+1} minus a_{i+1} sin θ_i Π cos θ_j · u2 (rad/s).
-        let q = &self.sensors.joints_rad;
-        let mut cos_prod = 1.0;
-        for (i, a) in self.arm.gear_ratios.iter().enumerate() {
-            let predicted = a * q[i].sin() * cos_prod * self.u2_rad_s;
-            out.push(self.last_joint_rates[i + 1] - predicted);
-            cos_prod *= q[i].cos();
-        }
+        // Ratio error of gear i: measured θ̇_{i+1} minus what (4) gives at the present angles
+        // and input (rad/s).
+        let mut predicted_rad_s = vec![0.0; self.geometry.n_joints()];
+        self.geometry.joint_rates(
+            &self.sensors.joints_rad,
+            self.arm_input,
+            &mut predicted_rad_s,
+        );
+        out.extend(
+            self.last_joint_rates[1..]
+                .iter()
+                .zip(&predicted_rad_s[1..])
+                .map(|(measured, predicted)| measured - predicted),
+        );
         let [speed, spin] = self.fastest();
         out.extend([speed, spin]);
     }

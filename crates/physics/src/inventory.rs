@@ -3,7 +3,6 @@
 //! the gear ratios. The CLI only formats it (`dnmm inspect`).
 
 use crate::contact::contact_reading;
-use crate::convert::f64_of;
 use crate::engine::PhysicalEngine;
 use dnmm_mechanism::mass::Solid;
 use dnmm_mechanism::material::{
@@ -142,7 +141,7 @@ impl PhysicalEngine {
     #[must_use]
     pub fn inventory(&self) -> Inventory {
         let world = &self.world;
-        let v3 = |v: Vector| [f64_of(v.x), f64_of(v.y), f64_of(v.z)];
+        let v3 = |v: Vector| [v.x, v.y, v.z];
         let bodies = self
             .named_bodies()
             .into_iter()
@@ -154,7 +153,7 @@ impl PhysicalEngine {
                     .unwrap_or_default();
                 BodyEntry {
                     name,
-                    mass_kg: f64_of(b.mass()),
+                    mass_kg: b.mass(),
                     solids,
                     position_m: v3(b.translation()),
                     fixed: b.is_fixed(),
@@ -193,8 +192,8 @@ impl PhysicalEngine {
                 body: c
                     .parent()
                     .map_or_else(|| "none".to_owned(), |h| self.body_name(h)),
-                ball_radius_m: c.shape().as_ball().map(|b| f64_of(b.radius)),
-                friction: f64_of(c.friction()),
+                ball_radius_m: c.shape().as_ball().map(|b| b.radius),
+                friction: c.friction(),
             })
             .collect();
         let body_of = |h: ColliderHandle| {
@@ -204,21 +203,16 @@ impl PhysicalEngine {
         };
         let pair_friction = |a: ColliderHandle, b: ColliderHandle| {
             let (ca, cb) = (&world.colliders[a], &world.colliders[b]);
-            f64_of(CoefficientCombineRule::combine(
+            CoefficientCombineRule::combine(
                 ca.friction(),
                 cb.friction(),
                 ca.friction_combine_rule(),
                 cb.friction_combine_rule(),
-            ))
+            )
         };
         let entry = |name: String, [a, b]: [ColliderHandle; 2], [ma, mb]: [&Material; 2]| {
             let normal_force_n = contact_reading(world, a, b).normal_force_n;
-            let radius = |h: ColliderHandle| {
-                world.colliders[h]
-                    .shape()
-                    .as_ball()
-                    .map(|s| f64_of(s.radius))
-            };
+            let radius = |h: ColliderHandle| world.colliders[h].shape().as_ball().map(|s| s.radius);
             let spheres = world.colliders[b].parent() != Some(self.platform.ground);
             let hertz_pa = match (radius(a), radius(b)) {
                 (Some(ra), Some(rb)) if spheres => Some((

@@ -11,7 +11,6 @@
 //! units) and roll in any direction.
 
 use crate::contact::{ContactReading, contact_reading};
-use crate::convert::{f64_of, real_of};
 use crate::servo::Servo;
 use crate::spring::{PreloadSpring, SpringConstants};
 use crate::world::{mass_properties, moving_body};
@@ -50,11 +49,11 @@ pub struct Platform {
 }
 
 /// Stroke of each drive wheel's suspension either way from its level position (m).
-pub const WHEEL_TRAVEL_M: Real = 0.02;
+pub const WHEEL_TRAVEL_M: f64 = 0.02;
 
 /// Damping ratio of the drive wheels' suspension on the load its spring carries, as a
 /// vehicle's shock absorbers: the chassis settles after a bump within a period.
-const SUSPENSION_DAMPING_RATIO: Real = 0.7;
+const SUSPENSION_DAMPING_RATIO: f64 = 0.7;
 
 /// Collision group of the ground.
 pub const GROUND_GROUP: Group = Group::GROUP_1;
@@ -106,9 +105,9 @@ impl Platform {
                 )),
             Some(ground),
         );
-        let r = real_of(spec.wheel_radius_m);
-        let rotation = Rotation::from_rotation_z(real_of(theta_rad));
-        let origin = Vector::new(real_of(x_m), real_of(y_m), r);
+        let r = spec.wheel_radius_m;
+        let rotation = Rotation::from_rotation_z(theta_rad);
+        let origin = Vector::new(x_m, y_m, r);
         let pose = Pose::from_parts(origin, rotation);
         let chassis = world.insert_body(
             moving_body()
@@ -116,7 +115,7 @@ impl Platform {
                 .can_sleep(false)
                 .additional_mass_properties(mass_properties(&parts.chassis.mass_model())),
         );
-        let [lx, ly, lz] = spec.chassis_size_m.map(|v| 0.5 * real_of(v));
+        let [lx, ly, lz] = spec.chassis_size_m.map(|v| 0.5 * v);
         let chassis_collider = world.insert_collider(
             ColliderBuilder::cuboid(lx, ly, lz)
                 .density(0.0)
@@ -125,9 +124,9 @@ impl Platform {
         );
         let mut structure_colliders = vec![chassis_collider];
         if let Some([bottom, top]) = parts.mast_m {
-            let half = 0.5 * real_of(top.z - bottom.z);
+            let half = 0.5 * (top.z - bottom.z);
             let mast = world.insert_collider(
-                ColliderBuilder::capsule_z(half, real_of(dnmm_mechanism::MAST_RADIUS_M))
+                ColliderBuilder::capsule_z(half, dnmm_mechanism::MAST_RADIUS_M)
                     .translation(crate::convert::to_rapier(0.5 * (bottom + top)))
                     .density(0.0)
                     .collision_groups(platform_structure_groups()),
@@ -137,7 +136,7 @@ impl Platform {
         }
         let roller_groups =
             InteractionGroups::new(ROLLER_GROUP, GROUND_GROUP, InteractionTestMode::And);
-        let half_b = 0.5 * real_of(spec.wheel_separation_m);
+        let half_b = 0.5 * spec.wheel_separation_m;
         let mut wheels = Vec::new();
         let mut suspension = Vec::new();
         for (side, name) in [(1.0_f64, "left"), (-1.0, "right")] {
@@ -152,7 +151,7 @@ impl Platform {
             let collider = world.insert_collider(
                 ColliderBuilder::ball(r)
                     .density(0.0)
-                    .friction(real_of(spec.wheel_friction))
+                    .friction(spec.wheel_friction)
                     .collision_groups(roller_groups),
                 Some(wheel),
             );
@@ -160,8 +159,8 @@ impl Platform {
             // along the suspension's travel (the chassis' z).
             // (x, y, z) → (Y, Z, X): a third of a turn about (1, 1, 1).
             let frame = Rotation::from_xyzw(0.5, 0.5, 0.5, 0.5);
-            let k = real_of(spec.wheel_spring_n_m);
-            let sprung_kg = real_of(spec.wheel_preload_n / 9.81).max(1.0);
+            let k = spec.wheel_spring_n_m;
+            let sprung_kg = (spec.wheel_preload_n / 9.81).max(1.0);
             let damping = 2.0 * SUSPENSION_DAMPING_RATIO * (k * sprung_kg).sqrt();
             let joint = world.insert_impulse_joint(
                 chassis,
@@ -175,8 +174,8 @@ impl Platform {
                 .local_frame1(Pose::from_parts(local, frame))
                 .local_frame2(Pose::from_parts(Vector::ZERO, frame))
                 .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                .motor_velocity(JointAxis::AngX, 0.0, real_of(spec.motor_gain_n_m_s))
-                .motor_max_force(JointAxis::AngX, real_of(spec.motor_max_torque_n_m))
+                .motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s)
+                .motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m)
                 .contacts_enabled(false),
             );
             // A motor: as a once-per-step force its damping on the 1.2 kg wheel would have
@@ -189,7 +188,7 @@ impl Platform {
                     JointAxis::LinY,
                     SpringConstants {
                         stiffness_n_m: k,
-                        rest_m: -real_of(spec.wheel_preload_n) / k,
+                        rest_m: -spec.wheel_preload_n / k,
                         damping_n_s_m: damping,
                         travel_m: WHEEL_TRAVEL_M,
                     },
@@ -198,10 +197,10 @@ impl Platform {
             );
             wheels.push((wheel, collider, joint));
         }
-        let rc = real_of(spec.caster_radius_m);
+        let rc = spec.caster_radius_m;
         let mut casters = Vec::new();
         for along in [1.0_f64, -1.0] {
-            let local = Vector::new(along * real_of(spec.caster_offset_m), 0.0, rc - r);
+            let local = Vector::new(along * spec.caster_offset_m, 0.0, rc - r);
             let caster = world.insert_body(
                 moving_body()
                     .pose(Pose::from_parts(pose * local, rotation))
@@ -212,7 +211,7 @@ impl Platform {
             let collider = world.insert_collider(
                 ColliderBuilder::ball(rc)
                     .density(0.0)
-                    .friction(real_of(spec.caster_friction))
+                    .friction(spec.caster_friction)
                     .collision_groups(roller_groups),
                 Some(caster),
             );
@@ -281,10 +280,10 @@ impl Platform {
         let body = &world.bodies[self.chassis];
         let p = body.translation();
         let forward = body.rotation() * Vector::X;
-        let theta = f64_of(forward.y.atan2(forward.x));
+        let theta = forward.y.atan2(forward.x);
         let unwrapped =
             previous_theta_rad + dnmm_control::angle::wrap_to_pi(theta - previous_theta_rad);
-        [f64_of(p.x), f64_of(p.y), unwrapped]
+        [p.x, p.y, unwrapped]
     }
 
     /// (roll, pitch) of the chassis (rad): tilt of its left and forward axes out of level.
@@ -294,8 +293,8 @@ impl Platform {
         let left = *rot * Vector::Y;
         let forward = *rot * Vector::X;
         (
-            f64_of(left.z.clamp(-1.0, 1.0).asin()),
-            f64_of(forward.z.clamp(-1.0, 1.0).asin()),
+            left.z.clamp(-1.0, 1.0).asin(),
+            forward.z.clamp(-1.0, 1.0).asin(),
         )
     }
 
@@ -304,7 +303,7 @@ impl Platform {
     pub fn lateral_speed_m_s(&self, world: &PhysicsWorld) -> f64 {
         let body = &world.bodies[self.chassis];
         let left = *body.rotation() * Vector::Y;
-        f64_of(body.velocity_at_point(body.translation()).dot(left))
+        body.velocity_at_point(body.translation()).dot(left)
     }
 
     /// Forward speed of M (m/s).
@@ -312,7 +311,7 @@ impl Platform {
     pub fn forward_speed_m_s(&self, world: &PhysicsWorld) -> f64 {
         let body = &world.bodies[self.chassis];
         let forward = *body.rotation() * Vector::X;
-        f64_of(body.velocity_at_point(body.translation()).dot(forward))
+        body.velocity_at_point(body.translation()).dot(forward)
     }
 
     /// Contacts of the drive wheels with the ground.

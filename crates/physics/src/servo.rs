@@ -1,7 +1,6 @@
 //! The four actuators' drives: a PI velocity servo on one axis of a joint, as a real drive
 //! runs it, and the joint-angle encoder it reads.
 
-use crate::convert::{f64_of, real_of};
 use rapier3d::prelude::*;
 
 /// A velocity-commanded servo on one axis of a joint: a PI velocity loop, as a real drive runs
@@ -93,11 +92,8 @@ impl Servo {
             correction = self.integral_n_m_rad / self.gain_n_m_s * error;
         }
         if let Some(j) = world.impulse_joints.get_mut(self.joint, true) {
-            j.data.set_motor_velocity(
-                self.axis,
-                real_of(self.rate_cmd_rad_s + correction),
-                real_of(self.gain_n_m_s),
-            );
+            j.data
+                .set_motor_velocity(self.axis, self.rate_cmd_rad_s + correction, self.gain_n_m_s);
         }
     }
 }
@@ -112,7 +108,7 @@ pub fn command_servos(servos: &mut [Servo], world: &mut PhysicsWorld, rates_rad_
 
 /// One update of a set of servos over the world's step; call before every physics step.
 pub fn step_servos(servos: &mut [Servo], world: &mut PhysicsWorld) {
-    let dt = f64_of(world.integration_parameters.dt);
+    let dt = world.integration_parameters.dt;
     for servo in servos {
         servo.update(world, dt);
     }
@@ -133,5 +129,5 @@ pub fn joint_angle(world: &PhysicsWorld, joint: ImpulseJointHandle, axis: JointA
         JointAxis::AngZ => q.z,
         _ => q.x,
     };
-    f64_of(2.0 * c.atan2(q.w))
+    2.0 * c.atan2(q.w)
 }

@@ -35,7 +35,7 @@ pub struct PreloadSpring {
     /// Whether the stops are a limit row of the joint now.
     stops_armed: bool,
     /// The joint coordinate at the last step (m), for its rate.
-    last_m: Option<Real>,
+    last_m: Option<f64>,
 }
 
 impl PreloadSpring {
@@ -84,7 +84,7 @@ impl PreloadSpring {
 
     /// The joint's coordinate along the spring's axis (m), `None` if the joint is gone.
     #[must_use]
-    pub fn position_m(&self, world: &PhysicsWorld) -> Option<Real> {
+    pub fn position_m(&self, world: &PhysicsWorld) -> Option<f64> {
         let (_, f1, f2) = joint_frames(world, self.joint)?;
         Some(axis_component((f1.inverse() * f2).translation, self.axis))
     }
@@ -92,7 +92,7 @@ impl PreloadSpring {
     /// The spring's elastic force at joint coordinate `x_m` (N, on the second body along the
     /// axis), without its damping.
     #[must_use]
-    pub fn elastic_n(&self, x_m: Real) -> Real {
+    pub fn elastic_n(&self, x_m: f64) -> f64 {
         self.constants.stiffness_n_m * (self.constants.rest_m - x_m)
     }
 
@@ -107,13 +107,13 @@ impl PreloadSpring {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpringConstants {
     /// Stiffness (N/m).
-    pub stiffness_n_m: Real,
+    pub stiffness_n_m: f64,
     /// Joint coordinate at which its force vanishes (m).
-    pub rest_m: Real,
+    pub rest_m: f64,
     /// Damping (N·s/m).
-    pub damping_n_s_m: Real,
+    pub damping_n_s_m: f64,
     /// Travel each way to the stops (m).
-    pub travel_m: Real,
+    pub travel_m: f64,
 }
 
 /// Where a spring's force comes from.
@@ -138,7 +138,7 @@ fn joint_frames(
     Some(([j.body1(), j.body2()], f1, f2))
 }
 
-fn axis_component(v: Vector, axis: JointAxis) -> Real {
+fn axis_component(v: Vector, axis: JointAxis) -> f64 {
     match axis {
         JointAxis::LinY => v.y,
         JointAxis::LinZ => v.z,

@@ -10,7 +10,7 @@
 //! without its counterweights (`physical.arm.balance_joints = false`) is swept only in its
 //! present pose of joints 2..n.
 
-use crate::convert::f64_of;
+use crate::convert::from_rapier;
 use crate::engine::PhysicalEngine;
 use nalgebra::{Point3, Rotation3, Unit, Vector3};
 use rapier3d::prelude::*;
@@ -118,7 +118,6 @@ impl PhysicalEngine {
         let g = spec.gravity_m_s2;
         let chassis = self.platform.chassis;
         let to_chassis = world.bodies[chassis].position().inverse();
-        let v64 = |v: Vector| Vector3::new(f64_of(v.x), f64_of(v.y), f64_of(v.z));
         // Everything that turns with joint 1: the bodies reached from link 1 without passing
         // through the chassis.
         let link1 = self.arm.links[0];
@@ -139,16 +138,16 @@ impl PhysicalEngine {
         } else {
             joint1.data.local_frame2
         };
-        let pivot_m = v64(frame.translation);
-        let axis = Unit::new_normalize(v64(frame.rotation * Vector::X));
+        let pivot_m = from_rapier(frame.translation);
+        let axis = Unit::new_normalize(from_rapier(frame.rotation * Vector::X));
         let (mut weight_n, mut still_moment_n_m) = (0.0, 0.0);
         let mut turning = Vec::new();
         for (h, b) in world.bodies.iter() {
             if !b.is_dynamic() {
                 continue;
             }
-            let w = f64_of(b.mass()) * g;
-            let c = v64(to_chassis * b.center_of_mass());
+            let w = b.mass() * g;
+            let c = from_rapier(to_chassis * b.center_of_mass());
             weight_n += w;
             if turning_bodies.contains(&h) {
                 turning.push((w, c - pivot_m));

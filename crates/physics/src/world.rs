@@ -1,6 +1,5 @@
 //! The Rapier world with the solver settings rolling contacts need.
 
-use crate::convert::real_of;
 use dnmm_mechanism::mass::MassModel;
 use dnmm_mechanism::{Guard, SolverSettings};
 use nalgebra::{Rotation3, UnitQuaternion};
@@ -14,15 +13,11 @@ pub const SPEED_CAP_OVER_GUARD: f64 = 10.0;
 /// [`SPEED_CAP_OVER_GUARD`] times above `guard`'s speed bound.
 pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guard) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
-    world.gravity = Vector::new(
-        real_of(gravity_m_s2[0]),
-        real_of(gravity_m_s2[1]),
-        real_of(gravity_m_s2[2]),
-    );
+    world.gravity = Vector::new(gravity_m_s2[0], gravity_m_s2[1], gravity_m_s2[2]);
     let p = &mut world.integration_parameters;
-    p.dt = real_of(settings.dt_s);
+    p.dt = settings.dt_s;
     p.num_solver_iterations = settings.substeps;
-    p.length_unit = real_of(settings.length_unit_m);
+    p.length_unit = settings.length_unit_m;
     // Point-like rolling contacts: one Coulomb cone each, no twist constraint.
     p.friction_model = FrictionModel::Coulomb;
     // A recycled contact rides with the rolling body for up to ~11°: refresh every step.
@@ -34,8 +29,8 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
     p.num_internal_pgs_iterations = settings.pgs_iterations;
     p.num_internal_stabilization_iterations = settings.stabilization_iterations;
     // Damping ratio as Rapier's default: overdamped contacts do not bounce.
-    p.contact_softness = SpringCoefficients::new(real_of(settings.contact_hz), 10.0);
-    p.static_contact_softness = SpringCoefficients::new(real_of(settings.ground_contact_hz), 10.0);
+    p.contact_softness = SpringCoefficients::new(settings.contact_hz, 10.0);
+    p.static_contact_softness = SpringCoefficients::new(settings.ground_contact_hz, 10.0);
     // Rapier caps the penetration-correcting velocity at 3 length units/s (3 cm/s here). A
     // contact whose load needs more bias than that to balance (measured: above ~500 N on the
     // 0.2 kg sine wheels, which the W1 bevel pair presses into the ball on top of their own
@@ -45,7 +40,7 @@ pub fn new_world(settings: &SolverSettings, gravity_m_s2: [f64; 3], guard: &Guar
     // The cap is 400 length units/s by default: 4 m/s here, which the arm tip reaches at
     // u1 = 3 rad/s.
     p.normalized_max_linear_velocity =
-        real_of(SPEED_CAP_OVER_GUARD * guard.max_speed_m_s / settings.length_unit_m);
+        SPEED_CAP_OVER_GUARD * guard.max_speed_m_s / settings.length_unit_m;
     world
 }
 
@@ -80,19 +75,15 @@ pub fn mass_properties(model: &MassModel) -> MassProperties {
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(axes));
     MassProperties::with_principal_inertia_frame(
         crate::convert::to_rapier(model.com_m),
-        real_of(model.mass_kg),
-        Vector::new(
-            real_of(moments.x.max(0.0)),
-            real_of(moments.y.max(0.0)),
-            real_of(moments.z.max(0.0)),
-        ),
-        Rotation::from_xyzw(real_of(q.i), real_of(q.j), real_of(q.k), real_of(q.w)),
+        model.mass_kg,
+        Vector::new(moments.x.max(0.0), moments.y.max(0.0), moments.z.max(0.0)),
+        crate::convert::to_rapier_rotation(&q),
     )
 }
 
 /// Mass properties of a solid sphere of `kg` and `radius_m` about its centre (I = 2/5 m r²).
 #[must_use]
 pub fn sphere_mass(kg: f64, radius_m: f64) -> MassProperties {
-    let i = real_of(0.4 * kg * radius_m * radius_m);
-    MassProperties::new(Vector::ZERO, real_of(kg), Vector::new(i, i, i))
+    let i = 0.4 * kg * radius_m * radius_m;
+    MassProperties::new(Vector::ZERO, kg, Vector::new(i, i, i))
 }

@@ -32,14 +32,16 @@
 //! The gear ratios a_i are the products of these rolling ratios, computed from the geometry.
 
 mod assembly;
+mod builder;
+mod gears;
 
 pub use assembly::ArmPlacement;
 
 use crate::contact::{ContactReading, contact_reading};
-use crate::convert::f64_of;
+use crate::convert::from_rapier_rotation;
 use crate::servo::Servo;
 use dnmm_mechanism::ArmSpec;
-use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use rapier3d::prelude::*;
 
 /// A rolling contact the mechanism relies on.
@@ -119,15 +121,7 @@ impl Arm {
     /// Joint angles θ_1..θ_n (rad), unwrapped against the previous reading.
     pub fn joint_angles(&mut self, world: &PhysicsWorld, base: RigidBodyHandle) -> Vec<f64> {
         let mut out = Vec::with_capacity(self.links.len());
-        let rot_of = |h: RigidBodyHandle| {
-            let q = world.bodies[h].rotation();
-            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                f64_of(q.w),
-                f64_of(q.x),
-                f64_of(q.y),
-                f64_of(q.z),
-            ))
-        };
+        let rot_of = |h: RigidBodyHandle| from_rapier_rotation(*world.bodies[h].rotation());
         let mut parent = rot_of(base) * self.base_from_k0.rotation;
         for (i, h) in self.links.iter().enumerate() {
             let child = rot_of(*h);
@@ -158,7 +152,7 @@ impl Arm {
                 let [a, b] = c.colliders.map(|h| &world.colliders[h]);
                 let ra = a.shape().as_ball().map_or(0.0, |s| s.radius);
                 let rb = b.shape().as_ball().map_or(0.0, |s| s.radius);
-                f64_of((a.position().translation - b.position().translation).length() - ra - rb)
+                (a.position().translation - b.position().translation).length() - ra - rb
             })
             .collect()
     }
@@ -173,7 +167,7 @@ impl Arm {
             .map(|spring| {
                 spring
                     .position_m(world)
-                    .map_or(f64::NAN, |x| f64_of(x / spring.constants.travel_m))
+                    .map_or(f64::NAN, |x| x / spring.constants.travel_m)
             })
             .collect()
     }

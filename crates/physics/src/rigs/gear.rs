@@ -8,7 +8,6 @@
 //! ω_sin = −ω_in (r_in/r_out) sin φ, ω_cos = −ω_in (r_in/r_out) cos φ.
 
 use crate::contact::{ContactReading, contact_reading, relative_spin};
-use crate::convert::{f64_of, real_of};
 use crate::world::{moving_body, new_world, sphere_mass};
 use dnmm_mechanism::{Guard, SolverSettings};
 use rapier3d::prelude::*;
@@ -81,11 +80,11 @@ impl GearRig {
     pub fn new(spec: GearRigSpec, settings: &SolverSettings) -> Self {
         let mut world = new_world(settings, [0.0; 3], &Guard::default());
         let (rb, ri, ro) = (
-            real_of(spec.ball_radius_m),
-            real_of(spec.input_radius_m),
-            real_of(spec.output_radius_m),
+            spec.ball_radius_m,
+            spec.input_radius_m,
+            spec.output_radius_m,
         );
-        let mu = real_of(spec.friction);
+        let mu = spec.friction;
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let carrier = world.insert_body(
             moving_body()
@@ -97,7 +96,7 @@ impl GearRig {
             carrier,
             RevoluteJointBuilder::new(Vector::Z)
                 .motor_model(MotorModel::ForceBased)
-                .motor_velocity(real_of(spec.carrier_rad_s), 100.0)
+                .motor_velocity(spec.carrier_rad_s, 100.0)
                 .contacts_enabled(false),
         );
         let ball = world.insert_body(
@@ -116,13 +115,13 @@ impl GearRig {
             SphericalJointBuilder::new().contacts_enabled(false),
         );
 
-        let k = real_of(spec.spring_n_m);
-        let rest = -real_of(spec.preload_n / spec.spring_n_m);
+        let k = spec.spring_n_m;
+        let rest = -(spec.preload_n / spec.spring_n_m);
         let wheel = |world: &mut PhysicsWorld,
                      parent: RigidBodyHandle,
                      center: Vector,
                      push_dir: Vector,
-                     r: Real| {
+                     r: f64| {
             let mount = world.insert_body(
                 moving_body()
                     .translation(center)
@@ -144,7 +143,7 @@ impl GearRig {
             let w = world.insert_body(
                 moving_body()
                     .translation(center)
-                    .additional_mass_properties(sphere_mass(spec.wheel_kg, f64_of(r)))
+                    .additional_mass_properties(sphere_mass(spec.wheel_kg, r))
                     .allow_fast_rotation(true)
                     .can_sleep(false),
             );
@@ -178,7 +177,7 @@ impl GearRig {
             input_wheel,
             RevoluteJointBuilder::new(Vector::X)
                 .motor_model(MotorModel::ForceBased)
-                .motor_velocity(real_of(spec.input_rad_s), 10.0)
+                .motor_velocity(spec.input_rad_s, 10.0)
                 .contacts_enabled(false),
         );
         for (mount, w, axis) in [
@@ -191,7 +190,7 @@ impl GearRig {
                 // any c), not an actuator.
                 j = j
                     .motor_model(MotorModel::ForceBased)
-                    .motor_velocity(0.0, real_of(spec.load_n_m_s));
+                    .motor_velocity(0.0, spec.load_n_m_s);
             }
             world.insert_impulse_joint(mount, w, j);
         }
@@ -227,7 +226,7 @@ impl GearRig {
     pub fn carrier_angle_rad(&self) -> f64 {
         let q = self.world.bodies[self.carrier].rotation();
         let (axis, angle) = q.to_axis_angle();
-        f64_of(angle * axis.z.signum())
+        angle * axis.z.signum()
     }
 
     /// Input wheel rate relative to its mount (rad/s).
@@ -299,7 +298,7 @@ pub struct RatioErrors {
 /// Runs the stand to `end_s`, measuring from `settle_s` on: each output's speed against the
 /// rolling prediction at the same instant (angle and input rate read after the same step).
 pub fn ratio_errors(rig: &mut GearRig, settle_s: f64, end_s: f64) -> RatioErrors {
-    let dt = f64_of(rig.world.integration_parameters.dt);
+    let dt = rig.world.integration_parameters.dt;
     let steps = (end_s / dt).round() as u64;
     let (mut sum, mut worst, mut n, mut min_force) = (0.0, 0.0_f64, 0_u64, f64::INFINITY);
     let ratio = rig.spec.input_radius_m / rig.spec.output_radius_m;
