@@ -1,6 +1,9 @@
-//! Accuracy against cost of the physical engine at 1 ms steps, one solver setting per row:
-//! `cargo run --release -p dnmm-physics --example accuracy_cost -- [SUBSTEPSxPGS[xSTAB] ...]`
-//! (default: the default setting).
+//! Accuracy against cost of the physical engine, one solver setting per row:
+//! `cargo run --release -p dnmm-physics --example accuracy_cost -- [--set KEY=VALUE ...] [--row KEY=VALUE ... ] ...`
+//! where each `--row` lists the `physical.solver.*` keys of a scenario that make its setting
+//! (`--row physical.solver.substeps=10 physical.solver.pgs_iterations=6`) and `--set` adds
+//! keys to every row; no `--row` is one row at the default setting. The keys are checked as
+//! `dnmm check` checks them: a mistyped key or a value out of its range is an error naming it.
 //!
 //! Each row gives what the arm's fidelity tests measure at that setting — the open-loop RMS
 //! joint-angle difference with gravity on and off, and the worst rolling stage over the stage
@@ -12,8 +15,11 @@
 //! which runs this first.
 #![allow(missing_docs)]
 
+mod scenario_keys;
+
+use clap::{CommandFactory, FromArgMatches, Parser};
 use dnmm_engine::Engine;
-use dnmm_mechanism::{ArmSpec, PhysicalSpec, SolverSettings};
+use dnmm_mechanism::{ArmSpec, SolverSettings};
 use dnmm_physics::engine::PhysicalEngine;
 use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
 use dnmm_physics::rigs::robot::{LINK_LENGTHS_M, driven_robot};
@@ -23,42 +29,52 @@ const WARM_UP_MS: usize = 200;
 const BLOCK_MS: usize = 200;
 const ROUNDS: usize = 9;
 
+/// The keys of the `[physical]` section a row may set: the rigs and the driven robot take
+/// only the solver from them.
+const READ: [&str; 1] = ["physical.solver"];
+
+/// The solver keys the first column shows; a row's other keys are listed after it.
+const SHOWN: [&str; 4] = [
+    "physical.solver.dt_s",
+    "physical.solver.substeps",
+    "physical.solver.pgs_iterations",
+    "physical.solver.stabilization_iterations",
+];
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "accuracy_cost",
+    about = "Accuracy against cost of the physical engine, one solver setting per row"
+)]
+struct Args {
+    /// A value of the scenario's `[physical.solver]` for every row (repeatable), e.g.
+    /// `physical.solver.contact_hz=5000`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// One row: its `physical.solver.*` values (repeatable, one `--row` per row).
+    #[arg(long = "row", value_name = "KEY=VALUE", num_args = 1..)]
+    rows: Vec<String>,
+}
+
 fn fail(message: &str) -> ! {
     eprintln!("accuracy_cost: {message}");
     std::process::exit(2)
 }
 
-/// `SUBSTEPSxPGS[xSTAB]`, each count checked by the mechanism's own validation.
-fn parse(arg: &str) -> Result<SolverSettings, String> {
-    let fields = ["substeps", "pgs_iterations", "stabilization_iterations"];
-    let parts: Vec<&str> = arg.split('x').collect();
-    if !(2..=3).contains(&parts.len()) {
-        return Err(format!("{arg}: not SUBSTEPSxPGS[xSTAB]"));
-    }
-    let mut counts = [0_usize; 3];
-    for (i, part) in parts.iter().enumerate() {
-        counts[i] = part
-            .parse()
-            .map_err(|_| format!("{arg}: solver.{} = {part:?}: not a count", fields[i]))?;
-    }
-    let d = SolverSettings::default();
-    let settings = SolverSettings {
-        substeps: counts[0],
-        pgs_iterations: counts[1],
-        stabilization_iterations: if parts.len() == 3 {
-            counts[2]
-        } else {
-            d.stabilization_iterations
-        },
-        ..d
-    };
-    let spec = PhysicalSpec {
-        solver: settings,
-        ..PhysicalSpec::default()
-    };
-    dnmm_mechanism::validate(&spec, &LINK_LENGTHS_M)
-        .map(|()| settings)
-        .map_err(|e| format!("{arg}: {e}"))
+/// A row's solver settings, and what its first column says beyond dt × substeps × PGS ×
+/// relaxation.
+fn row_settings(sets: &[String]) -> Result<(SolverSettings, String), String> {
+    let spec = scenario_keys::physical_spec(sets, &READ)?;
+    let extra: Vec<&str> = sets
+        .iter()
+        .filter(|s| {
+            !SHOWN
+                .iter()
+                .any(|k| s.split_once('=').is_some_and(|(key, _)| key.trim() == *k))
+        })
+        .map(|s| s.strip_prefix("physical.solver.").unwrap_or(s))
+        .collect();
+    Ok((spec.solver, extra.join(", ")))
 }
 
 /// Wall time per simulated ms of `ms` ms (µs).
@@ -142,24 +158,23 @@ fn degrees(v: &[f64]) -> String {
 }
 
 fn main() {
-    let mut rows = Vec::new();
-    for a in std::env::args_os().skip(1) {
-        match a.to_str() {
-            Some(s) => rows.push(s.to_owned()),
-            None => fail(&format!("{}: not UTF-8", a.to_string_lossy())),
-        }
-    }
-    let d = SolverSettings::default();
+    let matches = Args::command().get_matches();
+    let args = Args::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    // clap's derive flattens the `--row`s; the matches keep each occurrence apart.
+    let mut rows: Vec<Vec<String>> = matches
+        .get_occurrences::<String>("rows")
+        .map(|rows| rows.map(|row| row.cloned().collect()).collect())
+        .unwrap_or_default();
     if rows.is_empty() {
-        rows.push(format!(
-            "{}x{}x{}",
-            d.substeps, d.pgs_iterations, d.stabilization_iterations
-        ));
+        rows.push(Vec::new());
     }
-    let settings: Vec<SolverSettings> = rows
+    let (settings, notes): (Vec<SolverSettings>, Vec<String>) = rows
         .iter()
-        .map(|r| parse(r).unwrap_or_else(|e| fail(&e)))
-        .collect();
+        .map(|row| {
+            let sets: Vec<String> = args.sets.iter().chain(row).cloned().collect();
+            row_settings(&sets).unwrap_or_else(|e| fail(&e))
+        })
+        .unzip();
     let costs = costs_us_per_ms(&settings).unwrap_or_else(|e| {
         eprintln!("accuracy_cost: {e}");
         std::process::exit(1)
@@ -168,7 +183,7 @@ fn main() {
         "| dt × substeps × PGS × relaxation | whole robot (µs per simulated ms) | cost over the first row's | open loop, gravity on (° RMS, joints 1/2/3) | gravity off (° RMS) | worst stage (%) |"
     );
     println!("|---|---|---|---|---|---|");
-    for (s, us) in settings.iter().zip(&costs) {
+    for ((s, us), note) in settings.iter().zip(&costs).zip(&notes) {
         let figures = (|| -> Result<String, String> {
             Ok(format!(
                 "{} | {} | {:.2}",
@@ -178,8 +193,13 @@ fn main() {
             ))
         })()
         .unwrap_or_else(|e| format!("stopped: {e} | — | —"));
+        let note = if note.is_empty() {
+            String::new()
+        } else {
+            format!(", {note}")
+        };
         println!(
-            "| {} ms × {} × {} × {} | {us:.0} | {:.2} | {figures} |",
+            "| {} ms × {} × {} × {}{note} | {us:.0} | {:.2} | {figures} |",
             s.dt_s * 1e3,
             s.substeps,
             s.pgs_iterations,

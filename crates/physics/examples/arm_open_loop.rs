@@ -1,100 +1,115 @@
 //! The physical arm on a fixed base under open-loop inputs, against the ideal model (3)–(4)
 //! with the gear ratios its geometry gives:
-//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [gravity_m_s2] [substeps] [pgs] [sine|constant|u1|hold] [trace | trace-interval-in-steps]`,
-//! and any of `counterweight=… balance=0|1 ball=… sine=… cosine=… input1=… joint_sphere=… gear_preload=… drive_preload=…
-//! friction=… motor_gain=… motor_torque=… motor_integral=… spring=… shaft_far=… shaft_near=…`
-//! and `q0=θ1,θ2,θ3`
-//! to change the mechanism, `contact_hz=… dt=… fbias=0|1 stab=… warmstart_joints=0|1 warmstart=…` (contacts' warm-start coefficient) for the solver (`stage_u2=…` sets
-//! the input rate of `stages`). Prints the RMS
-//! joint-angle difference over 10 s, the cost per physics step, and where the difference comes
-//! from: each contact's slip as a fraction of its rolling speed, and each rolling stage's
-//! measured ratio (spins about the joints' own axes, relative to the carrying link) against the
-//! ratio the geometry gives. The comparison itself is `dnmm_physics::rigs::arm`, which
+//! `cargo run --release -p dnmm-physics --example arm_open_loop -- [--inputs sine|constant|u1|hold|step|stages] [--trace [STEPS]] [--q0-rad θ1,θ2,θ3] [--set KEY=VALUE ...]`
+//! (`--help` lists every option). `--set` takes the keys of a scenario's `[physical]` section
+//! that the rig reads (`physical.arm.*`, `physical.solver.*`, `physical.gravity_m_s2`, e.g.
+//! `--set physical.solver.substeps=16 --set physical.arm.gear_preload_n=300`), checked as
+//! `dnmm check` checks them: a mistyped key is an error naming it. Prints the RMS joint-angle
+//! difference over 10 s, the cost per physics step, and where the difference comes from: each
+//! contact's slip as a fraction of its rolling speed, and each rolling stage's measured ratio
+//! (spins about the joints' own axes, relative to the carrying link) against the ratio the
+//! geometry gives. The comparison itself is `dnmm_physics::rigs::arm`, which
 //! `tests/physical_arm.rs` checks.
 #![allow(missing_docs, clippy::unwrap_used, clippy::panic)]
 
+mod scenario_keys;
+
+use clap::error::ErrorKind;
+use clap::{CommandFactory, Parser, ValueEnum};
 use dnmm_control::ArmInput;
-use dnmm_mechanism::ArmSpec;
-use dnmm_mechanism::SolverSettings;
 use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
+use dnmm_physics::rigs::robot::LINK_LENGTHS_M;
 use rapier3d::prelude::*;
 
+/// The keys of the `[physical]` section the rig reads.
+const READ: [&str; 3] = ["physical.arm", "physical.solver", "physical.gravity_m_s2"];
+
+/// What drives the arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Inputs {
+    /// u1 and u2 as sines (`rigs::arm::sine_inputs`).
+    Sine,
+    /// u2 = 1 rad/s, u1 = 0.
+    Constant,
+    /// The sine u1 alone.
+    U1,
+    /// Both at rest.
+    Hold,
+    /// A steering move of θ1 by −0.68 rad from t = 1 s, ramped at 5 rad/s² up to 1.3 rad/s
+    /// and down, then hold.
+    Step,
+    /// Each rolling stage's ratio at the start pose (`ArmRig::stage_ratios`), then stop.
+    Stages,
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "arm_open_loop",
+    about = "The physical arm on a fixed base against its ideal model (3)–(4)"
+)]
+struct Args {
+    /// What drives the arm.
+    #[arg(long, value_enum, default_value_t = Inputs::Sine)]
+    inputs: Inputs,
+    /// Print the state every STEPS physics steps (500 if given without a value).
+    #[arg(long, value_name = "STEPS", num_args = 0..=1, default_missing_value = "500")]
+    trace: Option<usize>,
+    /// Joint angles at the start (rad).
+    #[arg(long, value_name = "θ1,θ2,θ3", value_delimiter = ',',
+          allow_negative_numbers = true, default_values_t = [0.3, 0.6732, -1.047_197_551_196_597_6])]
+    q0_rad: Vec<f64>,
+    /// u2 of `--inputs stages` (rad/s).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    stage_u2_rad_s: f64,
+    /// A value of the scenario's `[physical]` section (repeatable), e.g.
+    /// `physical.solver.substeps=16`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Rapier's `friction_in_bias_pass`, set after the assembly (an experiment; not a
+    /// scenario value).
+    #[arg(long, value_name = "BOOL")]
+    rapier_friction_in_bias_pass: Option<bool>,
+    /// Rapier's `warmstart_joints`, set after the assembly (an experiment).
+    #[arg(long, value_name = "BOOL")]
+    rapier_warmstart_joints: Option<bool>,
+    /// Rapier's contacts' `warmstart_coefficient`, set after the assembly (an experiment).
+    #[arg(long, value_name = "COEFFICIENT")]
+    rapier_warmstart_coefficient: Option<f64>,
+}
+
 fn main() {
-    let (named, args): (Vec<String>, Vec<String>) =
-        std::env::args().skip(1).partition(|a| a.contains('='));
-    let num = |i: usize, d: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(d);
-    let gravity = num(0, 0.0);
-    let defaults = SolverSettings::default();
-    let mut settings = SolverSettings {
-        substeps: num(1, defaults.substeps as f64) as usize,
-        pgs_iterations: num(2, defaults.pgs_iterations as f64) as usize,
-        ..defaults
+    let args = Args::parse();
+    let spec = scenario_keys::physical_spec(&args.sets, &READ).unwrap_or_else(|e| {
+        eprintln!("arm_open_loop: {e}");
+        std::process::exit(2)
+    });
+    let (settings, gravity) = (spec.solver, spec.gravity_m_s2);
+    let Ok(q0) = <[f64; 3]>::try_from(args.q0_rad.as_slice()) else {
+        Args::command()
+            .error(
+                ErrorKind::WrongNumberOfValues,
+                format!("--q0-rad takes 3 angles, got {:?}", args.q0_rad),
+            )
+            .exit()
     };
-    let constant = args.get(3).is_some_and(|a| a == "constant");
-    let only_u1 = args.get(3).is_some_and(|a| a == "u1");
-    let hold = args.get(3).is_some_and(|a| a == "hold");
-    // `step`: a steering move of θ1 by −0.68 rad from t = 1 s, ramped at 5 rad/s² up to
-    // 1.3 rad/s and down, then hold.
-    let step = args.get(3).is_some_and(|a| a == "step");
-    let mut spec = ArmSpec::default();
-    let mut q0 = [0.3, 0.6732, -1.047_197_551_196_597_6];
-    let (mut friction_in_bias, mut stab) = (None, None);
-    let mut stage_u2_rad_s = 1.0;
-    let mut warmstart_joints = None;
-    let mut warmstart = None;
-    for a in &named {
-        let (k, v) = a.split_once('=').unwrap();
-        if k == "q0" {
-            let q: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
-            q0 = [q[0], q[1], q[2]];
-            continue;
-        }
-        let v: f64 = v.parse().unwrap();
-        match k {
-            "contact_hz" => settings.contact_hz = v,
-            "dt" => settings.dt_s = v,
-            "fbias" => friction_in_bias = Some(v as usize),
-            "stab" => stab = Some(v as usize),
-            "stage_u2" => stage_u2_rad_s = v,
-            "warmstart_joints" => warmstart_joints = Some(v as usize),
-            "warmstart" => warmstart = Some(v),
-            "counterweight" => spec.counterweight_offset_m = v,
-            "ball" => spec.ball_radius_m = v,
-            "sine" => spec.sine_radius_m = v,
-            "cosine" => spec.cosine_radius_m = v,
-            "input1" => spec.input_radii_m = vec![v, 0.02],
-            "balance" => spec.balance_joints = v != 0.0,
-            "joint_sphere" => spec.joint_sphere_radius_m = v,
-            "gear_preload" => spec.gear_preload_n = v,
-            "drive_preload" => spec.drive_preload_n = v,
-            "friction" => spec.friction = v,
-            "motor_gain" => spec.motor_gain_n_m_s = v,
-            "motor_torque" => spec.motor_max_torque_n_m = v,
-            "motor_integral" => spec.motor_integral_n_m_rad = v,
-            "spring" => spec.spring_n_m = v,
-            "shaft_far" => spec.shaft_far_radius_m = v,
-            "shaft_near" => spec.shaft_near_radius_m = v,
-            _ => panic!("unknown parameter {k}"),
-        }
-    }
-    let mut rig = ArmRig::new(spec, vec![0.65, 0.65, 0.2], &settings, gravity, &q0).unwrap();
+    let mut rig = ArmRig::new(spec.arm, LINK_LENGTHS_M.to_vec(), &settings, gravity, &q0)
+        .unwrap_or_else(|e| {
+            eprintln!("arm_open_loop: {e}");
+            std::process::exit(2)
+        });
     // Solver switches for experiments; the assembly ran with the defaults.
-    if let Some(f) = friction_in_bias {
-        rig.world.integration_parameters.friction_in_bias_pass = f == 1;
+    let parameters = &mut rig.world.integration_parameters;
+    if let Some(on) = args.rapier_friction_in_bias_pass {
+        parameters.friction_in_bias_pass = on;
     }
-    if let Some(w) = warmstart_joints {
-        rig.world.integration_parameters.warmstart_joints = w == 1;
+    if let Some(on) = args.rapier_warmstart_joints {
+        parameters.warmstart_joints = on;
     }
-    if let Some(w) = warmstart {
-        rig.world.integration_parameters.warmstart_coefficient = w;
+    if let Some(c) = args.rapier_warmstart_coefficient {
+        parameters.warmstart_coefficient = c;
     }
-    if let Some(n) = stab {
-        rig.world
-            .integration_parameters
-            .num_internal_stabilization_iterations = n;
-    }
-    if args.get(3).is_some_and(|a| a == "stages") {
-        for st in rig.stage_ratios(0.5, 2.0, stage_u2_rad_s) {
+    if args.inputs == Inputs::Stages {
+        for st in rig.stage_ratios(0.5, 2.0, args.stage_u2_rad_s) {
             println!(
                 "{}: measured {:.5} design {:.5} error {:+.3} %",
                 st.name,
@@ -113,30 +128,24 @@ fn main() {
         }
         return;
     }
-    let u = |t: f64| {
-        if step {
-            ArmInput {
-                u1_rad_s: -1.3 * ((t - 1.0) / 0.26).min((1.78 - t) / 0.26).clamp(0.0, 1.0),
-                u2_rad_s: 0.0,
-            }
-        } else if hold {
-            ArmInput {
-                u1_rad_s: 0.0,
-                u2_rad_s: 0.0,
-            }
-        } else if constant {
-            ArmInput {
-                u1_rad_s: 0.0,
-                u2_rad_s: 1.0,
-            }
-        } else if only_u1 {
-            ArmInput {
-                u2_rad_s: 0.0,
-                ..sine_inputs(t)
-            }
-        } else {
-            sine_inputs(t)
-        }
+    let u = |t: f64| match args.inputs {
+        Inputs::Step => ArmInput {
+            u1_rad_s: -1.3 * ((t - 1.0) / 0.26).min((1.78 - t) / 0.26).clamp(0.0, 1.0),
+            u2_rad_s: 0.0,
+        },
+        Inputs::Hold => ArmInput {
+            u1_rad_s: 0.0,
+            u2_rad_s: 0.0,
+        },
+        Inputs::Constant => ArmInput {
+            u1_rad_s: 0.0,
+            u2_rad_s: 1.0,
+        },
+        Inputs::U1 => ArmInput {
+            u2_rad_s: 0.0,
+            ..sine_inputs(t)
+        },
+        Inputs::Sine | Inputs::Stages => sine_inputs(t),
     };
     let dt = settings.dt_s;
     let mut sq = [0.0; 3];
@@ -208,8 +217,7 @@ fn main() {
         for i in 0..3 {
             sq[i] += (phys[i] - ideal[i]).powi(2);
         }
-        let every = args.get(4).map(|a| a.parse::<usize>().unwrap_or(500));
-        if every.is_some_and(|e| k % e == e - 1) {
+        if args.trace.is_some_and(|e| e > 0 && k % e == e - 1) {
             println!(
                 "t {:.1}: θ phys {:?} ideal {:?}",
                 (k + 1) as f64 * dt,
@@ -291,7 +299,9 @@ fn main() {
         "gravity {gravity} m/s², {} substeps, {} PGS, {} inputs: RMS joint-angle difference {:.2}°, {:.2}°, {:.2}°; {:.1} µs per physics step",
         settings.substeps,
         settings.pgs_iterations,
-        args.get(3).map_or("sine", String::as_str),
+        args.inputs
+            .to_possible_value()
+            .map_or_else(String::new, |v| v.get_name().to_owned()),
         rms[0],
         rms[1],
         rms[2],
