@@ -149,7 +149,9 @@ pub struct SweepArgs {
     /// Seed of the draws (run k uses seed and k, whatever the order runs finish in).
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
-    /// Engine(s) each run drives.
+    /// Engine(s) each run drives. The default is the ideal engine, unlike `dnmm run`'s both: a
+    /// sweep explores the laws' parameters, and a physical run takes over a hundred times the
+    /// wall time of an ideal one; `--engine both` checks the physical robot on the same grid.
     #[arg(long, value_enum, default_value_t = EngineChoice::Ideal)]
     pub(crate) engine: EngineChoice,
     /// Runs at once (default: every core).
@@ -231,26 +233,19 @@ fn parse_shard(s: &str) -> Result<Shard, String> {
     Ok(Shard { index, count })
 }
 
-impl Default for RunArgs {
-    /// `dnmm` alone: the default scenario on both engines, streamed to a viewer.
-    fn default() -> Self {
-        Self {
-            scenario: ScenarioArgs {
-                scenario: None,
-                overrides: Vec::new(),
-                duration: None,
-            },
-            engine: EngineChoice::Both,
-            headless: false,
-            save: None,
-            connect: None,
-            web: false,
-            web_port: 9090,
-            grpc_port: 9876,
-            log_every: 10,
-            csv: None,
-            quiet: false,
+impl Cli {
+    /// The command to carry out. `dnmm` alone is `dnmm run` with every default, parsed by clap
+    /// from the same definition, so the two cannot drift apart.
+    ///
+    /// # Errors
+    /// None in practice (`run` takes no required argument); clap's error otherwise.
+    pub fn resolve(self) -> Result<Command, clap::Error> {
+        if let Some(command) = self.command {
+            return Ok(command);
         }
+        Self::try_parse_from(["dnmm", "run"])?
+            .command
+            .ok_or_else(|| clap::Error::new(clap::error::ErrorKind::MissingSubcommand))
     }
 }
 
@@ -344,5 +339,24 @@ fn blame_override(e: ScenarioError, args: &ScenarioArgs) -> anyhow::Error {
     match hit {
         Some(o) => anyhow::Error::new(e).context(format!("from --set {o}")),
         None => e.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dnmm_alone_resolves_as_dnmm_run() {
+        let resolve = |argv: &[&str]| Cli::try_parse_from(argv).unwrap().resolve().unwrap();
+        let alone = resolve(&["dnmm"]);
+        let run = resolve(&["dnmm", "run"]);
+        let Command::Run(args) = &alone else {
+            panic!("`dnmm` alone is {alone:?}");
+        };
+        assert_eq!(format!("{alone:?}"), format!("{run:?}"));
+        // What the help says `dnmm` alone does: the default scenario on both engines, streamed.
+        assert_eq!(args.engine, EngineChoice::Both);
+        assert!(args.scenario.scenario.is_none() && !args.headless && args.csv.is_none());
     }
 }

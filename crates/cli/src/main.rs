@@ -21,20 +21,19 @@ mod stream;
 mod summary;
 mod sweep;
 
-use args::{Cli, Command, RunArgs};
+use args::{Cli, Command};
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        None => run::run(&RunArgs::default()),
-        Some(Command::Run(args)) => run::run(&args),
-        Some(Command::Sweep(args)) => sweep::sweep(&args),
-        Some(Command::Report(args)) => report::report(&args),
-        Some(Command::Inspect { scenario, json }) => inventory::inspect(&scenario, json),
-        Some(Command::Check(args)) => scenarios::check(&args),
-        Some(Command::Scenarios { print }) => scenarios::scenarios(print.as_deref()),
+    let command = Cli::parse().resolve().unwrap_or_else(|e| e.exit());
+    let result = match command {
+        Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::sweep(&args),
+        Command::Report(args) => report::report(&args),
+        Command::Inspect { scenario, json } => inventory::inspect(&scenario, json),
+        Command::Check(args) => scenarios::check(&args),
+        Command::Scenarios { print } => scenarios::scenarios(print.as_deref()),
     };
     match result {
         Ok(code) => code,
