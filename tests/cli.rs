@@ -468,7 +468,8 @@ fn interrupted_run_stops_cleanly(signal: &str, code: i32, save: Option<&Path>) -
         .spawn()
         .unwrap();
     let started = Instant::now();
-    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 3 {
+    // A second of simulated time, so that the stop falls mid-run.
+    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 1000 {
         if let Some(status) = child.try_wait().unwrap() {
             panic!("the run ended before the signal: {status}");
         }

@@ -1,6 +1,7 @@
 //! Exit codes and the error that carries one: 0 the run completed; 1 it stopped early (left a
 //! Frenet region, diverged) or an output could not be written; 2 bad input (scenario file,
-//! override, flag).
+//! override, flag). A run interrupted by SIGINT or SIGTERM exits 130 or 143
+//! ([`crate::interrupt::Signal::exit_code`]).
 
 /// Exit code for bad user input.
 pub const INPUT: u8 = 2;
