@@ -17,7 +17,7 @@ pub use csv::{CSV_BASE_COLUMNS_AFTER_JOINTS, CSV_BASE_COLUMNS_BEFORE_JOINTS, Csv
 pub use runner::{
     EngineReport, RunError, RunOptions, RunReport, SingularPassage, StopReason, Subsystem, run,
 };
-pub use summary::{Criteria, Summary, SummarySink};
+pub use summary::{ArmTask, Criteria, FOLLOW_SPEED_SHARE, Summary, SummarySink};
 
 use dnmm_control::{Command, ControlOutput, Sensors};
 
