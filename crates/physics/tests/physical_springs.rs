@@ -3,7 +3,8 @@
 //! Rapier's. On a one-part stand these check that a part hangs where the spring's law says and
 //! that a stop, armed only near the end of the travel, still holds a part thrown at it; between
 //! two free bodies, that the pair of forces leaves their momentum alone; in the robot, that every
-//! spring is damped as its part needs and that no stop is armed at rest.
+//! spring `dnmm inspect` lists (all eleven, counted) is damped as its part needs and that no stop
+//! is armed at rest.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -137,36 +138,75 @@ fn a_spring_between_two_free_bodies_leaves_their_momentum_alone() {
     assert!((x - 0.004).abs() < 2e-4, "{x}");
 }
 
+/// Damping ratio of the wheels' suspension on the load its preload carries (`platform.rs`:
+/// a vehicle's shock absorbers); the arm's springs are critically damped on their parts.
+const SUSPENSION_DAMPING_RATIO: f64 = 0.7;
+
+/// Springs of the default robot: on the arm, gear 1's input wheel, sine wheel, sine shaft and
+/// cosine shaft, gear 2's ball mount, sine wheel and sine shaft, and the sphere mounts of
+/// joints 2 and 3 (nine); on the platform, the two drive wheels' suspensions.
+const EXPECTED_SPRINGS: usize = 11;
+
 #[test]
 fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest() {
     let engine = robot_at_rest(PhysicalSpec::default()).unwrap();
-    let springs = engine.arm.springs.iter().chain(&engine.platform.suspension);
-    for spring in springs {
-        let part_kg = engine
-            .arm
-            .bodies
-            .iter()
-            .find(|b| spring.name == b.name || spring.name == format!("{} spring", b.name))
-            .map_or(f64::NAN, |b| b.part.mass_model().mass_kg);
+    // What `dnmm inspect` lists, and the scene's springs it is read from.
+    let listed = engine.inventory().springs;
+    let arm = &engine.arm.springs;
+    let suspension = &engine.platform.suspension;
+    let mut checked = 0;
+    for entry in &listed {
+        let named = |s: &&PreloadSpring| s.name == entry.name;
+        // The mass a spring carries and the damping ratio it is built for.
+        let (spring, part_kg, ratio) = if let Some(spring) = arm.iter().find(named) {
+            let part = engine
+                .arm
+                .bodies
+                .iter()
+                .find(|b| spring.name == b.name || spring.name == format!("{} spring", b.name))
+                .unwrap_or_else(|| panic!("{}: no part of the arm carries it", spring.name));
+            (spring, part.part.mass_model().mass_kg, 1.0)
+        } else if let Some(spring) = suspension.iter().find(named) {
+            let sprung_kg = (spring.preload_n / 9.81).max(1.0);
+            (spring, sprung_kg, SUSPENSION_DAMPING_RATIO)
+        } else {
+            panic!("{}: listed, but no spring of the scene", entry.name);
+        };
+        let c = &spring.constants;
+        let expected = 2.0 * ratio * (c.stiffness_n_m * part_kg).sqrt();
         println!(
-            "{}: {:.1} N·s/m ({part_kg:.3} kg), stops {}",
+            "{}: {:.1} N·s/m ({part_kg:.3} kg, {:.2} of critical), stops {}",
             spring.name,
-            spring.constants.damping_n_s_m,
+            c.damping_n_s_m,
+            ratio * c.damping_n_s_m / expected,
             if spring.stops_armed() {
                 "armed"
             } else {
                 "clear"
             }
         );
-        assert!(spring.constants.damping_n_s_m > 0.0, "{}", spring.name);
-        if part_kg.is_finite() {
-            let critical = 2.0 * (spring.constants.stiffness_n_m * part_kg).sqrt();
-            assert!(
-                (spring.constants.damping_n_s_m / critical - 1.0).abs() < 1e-3,
-                "{}",
-                spring.name
-            );
-        }
+        assert!(part_kg.is_finite() && part_kg > 0.0, "{}", spring.name);
+        assert_eq!(
+            entry.stiffness_n_m.to_bits(),
+            c.stiffness_n_m.to_bits(),
+            "{}",
+            spring.name
+        );
+        assert!(
+            (c.damping_n_s_m / expected - 1.0).abs() < 1e-3,
+            "{}: {} N·s/m, {expected} expected",
+            spring.name,
+            c.damping_n_s_m
+        );
         assert!(!spring.stops_armed(), "{}", spring.name);
+        checked += 1;
     }
+    assert_eq!(checked, listed.len());
+    assert_eq!(
+        listed.len(),
+        arm.len() + suspension.len(),
+        "`dnmm inspect` lists every spring of the scene"
+    );
+    assert_eq!(suspension.len(), 2, "one suspension per drive wheel");
+    assert_eq!(listed.len(), EXPECTED_SPRINGS, "springs checked");
 }
