@@ -23,24 +23,37 @@
 //! arm error's difference from the ideal engine's has no spectral line above 10 µm, and no wheel
 //! or caster load a line above 0.05 % of its mean (in f32, Rapier's rounding of slow rotations
 //! let joint 2 ring at 5 Hz: 0.17 mm, and the rear caster's load 0.23 %).
+//!
+//! Every value a check reads goes through `common::finite`: a NaN, an infinity or an empty
+//! cell fails the check (a fold with `f64::max` would drop it), and so does a contact whose
+//! peak force reads zero or below its force at rest.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 mod common;
 
+use common::finite::{cell, finite, max_abs, min, positive};
 use common::{dnmm, stderr};
+use dnmm_engine::ArmTask;
 use dnmm_physics::engine::column_stem;
+use dnmm_scenario::Engines;
 
-/// Rows of one engine: column name → values.
+/// Rows of one engine: column name → values (an empty or unparsable cell is NaN).
 struct Rows {
+    /// The scenario and the engine, for messages.
+    label: String,
     header: Vec<String>,
     rows: Vec<Vec<f64>>,
 }
 
 impl Rows {
+    /// Every value of the column, each finite (else the check that reads it fails).
     fn col(&self, name: &str) -> Vec<f64> {
         let i = self.header.iter().position(|h| h == name).unwrap();
-        self.rows.iter().map(|r| r[i]).collect()
+        let values: Vec<f64> = self.rows.iter().map(|r| r[i]).collect();
+        finite(&format!("{} {name}", self.label), &values)
+            .unwrap()
+            .to_vec()
     }
     fn last(&self, name: &str) -> f64 {
         *self.col(name).last().unwrap()
@@ -73,18 +86,18 @@ fn run(scenario: &str) -> (Rows, Rows) {
     for l in lines {
         let mut fields = l.split(',');
         let engine = fields.next().unwrap();
-        let values: Vec<f64> = std::iter::once(f64::NAN)
-            .chain(fields.map(|f| f.parse().unwrap_or(f64::NAN)))
-            .collect();
+        let values: Vec<f64> = std::iter::once(f64::NAN).chain(fields.map(cell)).collect();
         by_engine[usize::from(engine == "physical")].push(values);
     }
     let [ideal, physical] = by_engine;
     (
         Rows {
+            label: format!("{scenario} ideal"),
             header: header.clone(),
             rows: ideal,
         },
         Rows {
+            label: format!("{scenario} physical"),
             header,
             rows: physical,
         },
@@ -96,7 +109,7 @@ fn check_bounds_and_ideal(scenario: &str, ideal: &Rows, physical: &Rows) {
     for (name, rows) in [("ideal", ideal), ("physical", physical)] {
         assert_eq!(rows.rows.len(), 60_001, "{scenario} {name}: every tick");
         for (column, bound) in [("u1", 3.0), ("u2", 3.0), ("v", 1.5), ("omega", 2.0)] {
-            let peak = rows.col(column).iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let peak = max_abs(column, &rows.col(column)).unwrap();
             assert!(
                 peak <= bound + 1e-9,
                 "{scenario} {name}: |{column}| peaks at {peak} > {bound}"
@@ -126,10 +139,10 @@ fn check_bounds_and_ideal(scenario: &str, ideal: &Rows, physical: &Rows) {
         // The platform's accelerations, per 1 ms period (from rest at t = 0).
         for (column, per_s2) in [("v", 1.0), ("omega", 2.0)] {
             let c = rows.col(column);
-            let peak = std::iter::once(c[0])
+            let steps: Vec<f64> = std::iter::once(c[0])
                 .chain(c.windows(2).map(|w| w[1] - w[0]))
-                .fold(0.0_f64, |m, d| m.max(d.abs()))
-                / 1e-3;
+                .collect();
+            let peak = max_abs(column, &steps).unwrap() / 1e-3;
             assert!(
                 peak <= per_s2 * (1.0 + 1e-9),
                 "{scenario} {name}: |d{column}/dt| peaks at {peak} > {per_s2}"
@@ -149,10 +162,6 @@ fn tail(rows: &Rows, name: &str, seconds: usize) -> Vec<f64> {
     c[c.len() - seconds * 1000 - 1..].to_vec()
 }
 
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
-}
-
 fn rms_difference(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
 }
@@ -162,8 +171,8 @@ fn rms_difference(a: &[f64], b: &[f64]) -> f64 {
 /// last 10 s (not at one instant: an arm that wanders may pass through the target at t = 60 s);
 /// and the RMS difference between the physical and the ideal error curves over the last 30 s.
 fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
-    let platform = |name: &str| max_abs(&tail(physical, name, 1));
-    let arm = |name: &str| max_abs(&tail(physical, name, 10));
+    let platform = |name: &str| max_abs(name, &tail(physical, name, 1)).unwrap();
+    let arm = |name: &str| max_abs(name, &tail(physical, name, 10)).unwrap();
     let gap = |name: &str| rms_difference(&tail(ideal, name, 30), &tail(physical, name, 30));
     eprintln!(
         "{scenario}, physical: platform over the last 1 s max |l| = {:.3e} m, |θ̃| = {:.3e} rad; \
@@ -179,20 +188,26 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
     );
     // Rapier's speed cap is ten times the guard's 50 m/s; the guard is ten times the fastest
     // body (the arm's tip or the chassis).
-    let fastest = max_abs(&physical.col("fastest_speed"));
-    let spin = max_abs(&physical.col("fastest_spin"));
+    let fastest = max_abs("fastest_speed", &physical.col("fastest_speed")).unwrap();
+    let spin = max_abs("fastest_spin", &physical.col("fastest_spin")).unwrap();
     // Drive wheel slip once the platform's ramp has begun, relative to the commanded speed.
     let v = physical.col("v");
+    let moving: Vec<usize> = (100..v.len()).filter(|&k| v[k].abs() > 0.1).collect();
+    assert!(
+        moving.len() > 10_000,
+        "{scenario}: the platform moves faster than 0.1 m/s in only {} ms",
+        moving.len()
+    );
     let mut slip = 0.0_f64;
     for wheel in ["wheel_left_slip", "wheel_right_slip"] {
         let c = physical.col(wheel);
-        for k in (100..c.len()).filter(|&k| v[k].abs() > 0.1) {
-            slip = slip.max((c[k] / v[k]).abs());
-        }
+        let ratios: Vec<f64> = moving.iter().map(|&k| c[k] / v[k]).collect();
+        slip = slip.max(max_abs(wheel, &ratios).unwrap());
     }
     eprintln!(
         "{scenario}, physical: fastest body {fastest:.2} m/s, fastest spin {spin:.1} rad/s; \
-         largest drive-wheel slip after 0.1 s (where |v| > 0.1 m/s): {:.2} % of v",
+         largest drive-wheel slip after 0.1 s (where |v| > 0.1 m/s, {} ms): {:.2} % of v",
+        moving.len(),
         100.0 * slip
     );
     // The casters bear load at rest in every pose (physical_support.rs); the arm's fastest
@@ -202,11 +217,13 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
         let lifted_ms = c[100..].iter().filter(|f| **f <= 0.0).count();
         eprintln!(
             "{scenario}, physical: {caster} least {:.0} N, most {:.0} N after 0.1 s; off the floor {lifted_ms} ms",
-            c[100..].iter().fold(f64::INFINITY, |m, f| m.min(*f)),
-            max_abs(&c[100..])
+            min(caster, &c[100..]).unwrap(),
+            max_abs(caster, &c[100..]).unwrap()
         );
     }
-    let tilt = max_abs(&physical.col("roll")).max(max_abs(&physical.col("pitch")));
+    let tilt = max_abs("roll", &physical.col("roll"))
+        .unwrap()
+        .max(max_abs("pitch", &physical.col("pitch")).unwrap());
     eprintln!(
         "{scenario}, physical: largest roll or pitch {:.2}°",
         tilt.to_degrees()
@@ -224,9 +241,17 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
         assert!(arm("theta_m_err") < 0.02, "{scenario}: arm |θ̃_m|");
         assert!(gap("theta_m_err") < 0.02, "{scenario}: RMS Δθ̃_m");
     } else {
+        // The one verdict on the arm's motion along Π (dnmm_engine::ArmTask), from the law the
+        // scenario builds.
+        let (name, s) = dnmm_sim::load_scenario(Some(scenario), &[]).unwrap();
+        let built = s.build(&name, Engines::Ideal).unwrap();
+        let task = ArmTask::of(built.controller.arm_law());
         let s = tail(physical, "s_m", 10);
         let rate = (s[s.len() - 1] - s[0]) / 10.0;
-        assert!(rate >= 0.08, "{scenario}: ṡ over the last 10 s = {rate}");
+        assert!(
+            matches!(task, ArmTask::Follow { .. }) && task.moves_as_asked(rate),
+            "{scenario}: ṡ over the last 10 s = {rate}, asked {task:?}"
+        );
     }
 }
 
@@ -237,16 +262,34 @@ fn check_contact_pressures(scenario: &str, physical: &Rows) {
     let inventory: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let mut checked = 0;
     for c in inventory["contacts"].as_array().unwrap() {
-        let (Some(rest_pa), Some(limit_pa), Some(rest_n)) = (
+        // The contacts with the floor have no Hertz pressure.
+        let (Some(rest_pa), Some(limit_pa)) = (
             c["hertz_pressure_pa"].as_f64(),
             c["material_limit_pa"].as_f64(),
-            c["normal_force_n"].as_f64(),
         ) else {
             continue;
         };
         let column = format!("{}_force", column_stem(c["name"].as_str().unwrap()));
-        let peak_n = max_abs(&physical.col(&column));
-        let peak_pa = rest_pa * (peak_n / rest_n).cbrt();
+        let what = |q: &str| format!("{scenario}: {column} {q}");
+        let rest_pa = positive(&what("pressure at rest"), rest_pa).unwrap();
+        let limit_pa = positive(&what("material limit"), limit_pa).unwrap();
+        let rest_n = positive(
+            &what("force at rest"),
+            c["normal_force_n"].as_f64().unwrap_or(f64::NAN),
+        )
+        .unwrap();
+        let peak_n = positive(
+            &what("peak force"),
+            max_abs(&column, &physical.col(&column)).unwrap(),
+        )
+        .unwrap();
+        let peak_pa = positive(&what("peak pressure"), rest_pa * (peak_n / rest_n).cbrt()).unwrap();
+        // The run starts at the rest the inventory reports: a peak below it is a column that
+        // does not read the contact.
+        assert!(
+            peak_n >= 0.99 * rest_n,
+            "{scenario}: {column} peaks at {peak_n} N, below its {rest_n} N at rest"
+        );
         eprintln!(
             "{scenario}, physical: {column} peak {peak_n:.0} N (at rest {rest_n:.0} N): {:.2} GPa, limit {:.1} GPa ({:.0} % of it)",
             peak_pa / 1e9,
@@ -361,6 +404,31 @@ fn check_modes(scenario: &str, ideal: &Rows, physical: &Rows) {
             "{scenario}: {column} has a line of {line_n} N at {f_hz} Hz ({mean_n} N mean)"
         );
     }
+}
+
+/// The gate the checks read through refuses what a fold with `f64::max` accepted: a NaN among
+/// the values (`f64::max` drops it), a missing cell (read as NaN), an infinity, no value at
+/// all (the fold's 0), and a zero where a peak force must be.
+#[test]
+fn the_checks_fail_on_a_nan_a_missing_cell_or_no_value() {
+    let with_nan = [0.1, f64::NAN, 0.3];
+    let with_missing = [cell("0.1"), cell(""), cell("0.3")];
+    let old_max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!(old_max_abs(&with_nan) < 1.0 && old_max_abs(&with_missing) < 1.0);
+    assert!(max_abs("slip", &with_nan).is_err());
+    assert!(max_abs("slip", &with_missing).is_err());
+    assert!(max_abs("slip", &[0.1, f64::INFINITY]).is_err());
+    assert!(max_abs("slip", &[]).is_err());
+    assert!(min("caster", &with_nan).is_err());
+    assert!(positive("peak force", 0.0).is_err());
+    assert!(positive("peak force", f64::NAN).is_err());
+    assert_eq!(max_abs("slip", &[0.1, -0.3]), Ok(0.3));
+    assert_eq!(min("caster", &[0.1, -0.3]), Ok(-0.3));
+    let err = finite("tilt", &with_missing).unwrap_err();
+    assert!(
+        err.contains("tilt") && err.contains("value 1 of 3"),
+        "{err}"
+    );
 }
 
 /// The spectrum reads a sinusoid's amplitude and frequency, on a bin and between two, over a

@@ -1,8 +1,10 @@
-//! Helpers shared by the tests that drive the `dnmm` binary, and the bounded strategy's
-//! acceptance judge (`strategy`).
+//! Helpers shared by the tests that drive the `dnmm` binary, the bounded strategy's
+//! acceptance judge (`strategy`), and the gate every judge reads measured values through
+//! (`finite`: a NaN or a missing value fails).
 
 #![allow(dead_code, clippy::expect_used)]
 
+pub mod finite;
 pub mod strategy;
 
 use std::net::TcpListener;
