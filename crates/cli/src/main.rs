@@ -7,7 +7,10 @@
 //! 130 (SIGINT, Ctrl-C) or 143 (SIGTERM): `dnmm run` was interrupted, stopped at the next tick
 //! with its outputs flushed and its summary printed ([`interrupt`]; a second signal ends it at
 //! once).
-//! One module per command; none imports this dispatcher.
+//!
+//! One module per command; none imports this dispatcher. These sources have no `Cargo.toml` of
+//! their own: the root manifest is the `dnmm` package (so that the top-level `tests/` is
+//! compiled, see `docs/architecture.md`), and its `[[bin]]` points here.
 
 mod args;
 mod exit;
