@@ -1,8 +1,9 @@
 //! The bounded-input arm strategy on the ideal engine, judged by the acceptance bounds: inputs
 //! |u1|, |u2| ≤ 3 rad/s; from the paper's start and from 200 seeded random configurations
 //! (θ uniform in [−π, π]³), within 30 s, with orientation |l_m| < 1 mm and |θ̃_m| < 0.01 rad
-//! until the end, without orientation |l_m| < 1 mm until the end of a 60 s run with mean
-//! ṡ ≥ 0.8·v2 after convergence. At least 95 % must pass, for the scenario's gear ratios and
+//! until the end, without orientation |l_m| < 1 mm until the end of a 60 s run with a mean ṡ
+//! after convergence of v2's sign and at least 0.8·|v2| (the one verdict,
+//! `dnmm_engine::Summary::arm_converged`). Starts are drawn by `dnmm_sim::Draws`. At least 95 % must pass, for the scenario's gear ratios and
 //! for those the physical robot's geometry gives; failures are listed. The same judge applied
 //! to the paper's laws alone under the same bound must fail often (they stall at singular
 //! configurations, docs/paper-conventions.md), which shows the criteria bite. Continuous mode (controller

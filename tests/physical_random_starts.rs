@@ -4,7 +4,8 @@
 //! scenario, inputs |u1|, |u2| ≤ 3 rad/s. A start passes when the 30 s run ends without a stop
 //! and the arm converges by 30 s to the physical bounds (|l_m| < 2 mm, |θ̃_m| < 0.02 rad) and
 //! stays there to the end. At least 90 % must pass; the failures are printed. The same for
-//! `bounded-no-orientation`, where the arm must reach its path (|l_m| < 2 mm) and move along it.
+//! `bounded-no-orientation`, where the arm must reach its path (|l_m| < 2 mm) and move along it
+//! as v2 asks (mean ṡ of v2's sign, at least 0.8·|v2|: `dnmm_engine::Summary::arm_converged`).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 

@@ -135,3 +135,33 @@ fn malformed_sweep_flags_are_refused() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `arm_converged` for either sign of v2: backwards along Π (v2 < 0) is as converged as
+/// forwards when the arm moves as asked.
+#[test]
+fn an_arm_moving_backwards_as_asked_is_converged() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep.csv");
+    let o = dnmm(&[
+        "sweep",
+        "--scenario",
+        "bounded-no-orientation",
+        "--set",
+        "arm.controller.v2_m_s=-0.1,0.1",
+        "--engine",
+        "ideal",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (header, rows) = table(&out);
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        let v2: f64 = row[col("arm.controller.v2_m_s")].parse().unwrap();
+        let rate: f64 = row[col("arm_mean_s_rate_m_s")].parse().unwrap();
+        assert!(rate * v2 > 0.0, "v2 = {v2}: mean ṡ {rate}");
+        assert_eq!(row[col("arm_converged")], "true", "v2 = {v2}: {row:?}");
+    }
+}

@@ -2,16 +2,16 @@
 //! tests: seeded starts, one run per start, and the verdict on its summary.
 
 use dnmm_control::EntryTable;
-use dnmm_engine::{Criteria, Summary, SummarySink, TickSink};
+use dnmm_engine::{ArmTask, Criteria, Summary, SummarySink, TickSink};
 use dnmm_scenario::Engines;
 use dnmm_sim::Session;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// Seeded uniform draws in [−π, π).
+/// Seeded uniform draws in [−π, π) (the workspace's generator, [`dnmm_sim::Draws`]).
 pub fn starts(count: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut rng = dnmm_sim::SplitMix64::new(seed);
-    let mut next = || -PI + 2.0 * PI * rng.unit();
+    let mut rng = dnmm_sim::Draws::new(seed);
+    let mut next = || rng.uniform(-PI, PI);
     (0..count).map(|_| [next(), next(), next()]).collect()
 }
 
@@ -27,8 +27,9 @@ pub struct Verdict {
 
 /// Runs `scenario` with `overrides` from `q0` on `engines` (the ideal or the physical one) and
 /// judges it: no early stop, |u1|, |u2| ≤ 3 rad/s, the arm converged by 30 s to that engine's
-/// bounds and still there at the end, and without orientation a mean ṡ ≥ 0.8·v2 after
-/// convergence. `tables` carries the strategy's entry tables from one start to the next.
+/// bounds and still there at the end, and without orientation moving along Π as v2 asks after
+/// convergence (the one verdict, [`Summary::arm_converged`]: mean ṡ of v2's sign, at least
+/// 0.8·|v2|). `tables` carries the strategy's entry tables from one start to the next.
 pub fn judge(
     scenario: &str,
     overrides: &[String],
@@ -42,17 +43,14 @@ pub fn judge(
         q0[0], q0[1], q0[2]
     ));
     let (name, s) = dnmm_sim::load_scenario(Some(scenario), &all).unwrap();
-    let v2_m_s = s.arm.controller.v2_m_s;
     let mut session = Session::new_sharing(&name, s, engines, tables).unwrap();
     if let Some(t) = session.entry_table()
         && !tables.iter().any(|k| Arc::ptr_eq(k, &t))
     {
         tables.push(t);
     }
-    let with_orientation = matches!(
-        session.built().controller.arm_law(),
-        dnmm_control::ArmLaw::Orientation { .. }
-    );
+    let task = ArmTask::of(session.built().controller.arm_law());
+    let with_orientation = task.with_orientation();
     let criteria = if engines == Engines::Physical {
         Criteria::physical(with_orientation)
     } else {
@@ -64,12 +62,9 @@ pub fn judge(
     let r = &report.engines[0];
     let bounded = r.peak_u_rad_s.iter().all(|u| *u <= 3.0 + 1e-9);
     let on_time = summary.arm_converged_s.is_some_and(|t| t <= 30.0);
-    let moving = with_orientation
-        || summary
-            .arm_mean_s_rate_m_s
-            .is_some_and(|v| v >= 0.8 * v2_m_s);
+    let converged = summary.arm_converged(r.stop.is_some(), task);
     Verdict {
-        ok: r.stop.is_none() && bounded && on_time && moving,
+        ok: converged && bounded && on_time,
         summary,
         stop: r.stop.as_ref().map(|s| format!("{s:?}")),
     }

@@ -7,7 +7,10 @@
 use crate::args::{ReportArgs, ScenarioArgs};
 use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
-use dnmm_engine::{Criteria, EngineInfo, FanOut, SinkError, Summary, SummarySink, Tick, TickSink};
+use dnmm_engine::{
+    ArmTask, Criteria, EngineInfo, FOLLOW_SPEED_SHARE, FanOut, SinkError, Summary, SummarySink,
+    Tick, TickSink,
+};
 use dnmm_report::{Figure, Series, markdown_table, render_svg, rms_difference};
 use dnmm_scenario::Engines;
 use std::fmt::Write as _;
@@ -164,10 +167,8 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
         for w in &session.built().warnings {
             eprintln!("warning: {name}: {w}");
         }
-        let with_orientation = matches!(
-            session.built().controller.arm_law(),
-            dnmm_control::ArmLaw::Orientation { .. }
-        );
+        let task = ArmTask::of(session.built().controller.arm_law());
+        let with_orientation = task.with_orientation();
         let options = session.options();
         let every = ((0.05 / options.control_period_s).round() as u64).max(1);
         let mut collect = Collect {
@@ -276,6 +277,7 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
         for (e, s) in run.engines.iter().zip(&summaries) {
             let stop = e.stop.as_ref().map(ToString::to_string);
             stopped_any |= stop.is_some();
+            let converged = s.converged(stop.is_some(), task);
             table_rows.push(vec![
                 short.clone(),
                 e.name.clone(),
@@ -288,6 +290,7 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
                 fmt_opt(s.arm_converged_s, "s"),
                 s.arm_mean_s_rate_m_s
                     .map_or_else(|| "—".to_owned(), |v| format!("{v:.4}")),
+                if converged { "yes" } else { "no" }.to_owned(),
                 format!("{:.2} / {:.2}", e.peak_u_rad_s[0], e.peak_u_rad_s[1]),
                 format!("{:.2} / {:.2}", e.peak_platform[0], e.peak_platform[1]),
                 format!("{:.1e}", s.max_slip_m_s),
@@ -328,10 +331,12 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
     let _ = writeln!(md, "## Final state, convergence and peaks\n");
     let _ = writeln!(
         md,
-        "Converged: from that time to the end, ideal engine |l| < 1 cm, |θ̃| < 0.01 rad, \
-         |l_m| < 1 mm (and |θ̃_m| < 0.01 rad with orientation); physical engine the same with \
-         |l_m| < 2 mm and |θ̃_m| < 0.02 rad. Mean ṡ is the arm's speed along Π after it \
-         converged.\n"
+        "Platform and arm conv.: from that time to the end, ideal engine |l| < 1 cm, \
+         |θ̃| < 0.01 rad, |l_m| < 1 mm (and |θ̃_m| < 0.01 rad with orientation); physical engine \
+         the same with |l_m| < 2 mm and |θ̃_m| < 0.02 rad. Mean ṡ is the arm's speed along Π \
+         after it converged. Converged (the sweep's verdict): the run did not stop, both are \
+         converged at the end and, without orientation, the mean ṡ has v2's sign and at least \
+         {FOLLOW_SPEED_SHARE}·|v2|.\n"
     );
     md.push_str(&markdown_table(
         &[
@@ -345,6 +350,7 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             "platform conv.",
             "arm conv.",
             "mean ṡ (m/s)",
+            "converged",
             "peak u1 / u2 (rad/s)",
             "peak v (m/s) / ω (rad/s)",
             "max slip (m/s)",

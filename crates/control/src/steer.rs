@@ -222,6 +222,8 @@ impl Steering {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     /// Runs a plan on the ideal arm (3)–(4) under a zero-order hold, one RK4 step per period.
     fn execute(s: &Steering, plan: &Plan, q0: [f64; 3], period_s: f64) -> ([f64; 3], f64) {
@@ -272,11 +274,8 @@ mod tests {
             u_max_rad_s: 3.0,
             accel_max_rad_s2,
         };
-        let mut seed = 7_u64;
-        let mut uniform = || {
-            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-            -PI + 2.0 * PI * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut uniform = || rng.random_range(-PI..PI);
         for _ in 0..40 {
             let from = [uniform(), uniform(), uniform()];
             let to = [uniform(), uniform(), uniform()];

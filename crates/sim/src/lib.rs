@@ -17,6 +17,8 @@ use dnmm_ideal::{IdealEngine, IdealError, IdealMode, VisualGeometry};
 use dnmm_physics::PhysicsError;
 use dnmm_physics::engine::PhysicalEngine;
 use dnmm_scenario::{Built, Engines, IdealModeKind, Scenario, ScenarioError};
+use rand::{Rng as _, SeedableRng as _};
+use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -280,29 +282,61 @@ impl Session {
     }
 }
 
-/// SplitMix64: a small, well-mixed, seeded generator, enough for drawing sweep parameters and
-/// random starts reproducibly (the same seed gives the same draws on every machine).
+/// Seeded random draws for sweep parameters and random starts: ChaCha8 (`rand_chacha`, the
+/// workspace's one generator family), so that a seed gives the same draws on every machine.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SplitMix64(u64);
+pub struct Draws(ChaCha8Rng);
 
-impl SplitMix64 {
-    /// A generator seeded with `seed`.
+impl Draws {
+    /// Draws seeded with `seed`.
     #[must_use]
     pub fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(ChaCha8Rng::seed_from_u64(seed))
     }
 
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+    /// Stream `stream` of the generator seeded with `seed`: independent of its other streams,
+    /// so that run k of a sweep draws the same values whatever the other runs draw.
+    #[must_use]
+    pub fn stream(seed: u64, stream: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(stream);
+        Self(rng)
     }
 
     /// Uniform in [0, 1).
     pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.random()
+    }
+
+    /// Uniform in [`lo`, `hi`) (`lo` when they are equal): `lo + (hi − lo)·u`, computed here and
+    /// not by `rand`'s ranges, which refuse an empty range or a span that overflows.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform index below `len` (0 when `len` is 0).
+    pub fn index(&mut self, len: usize) -> usize {
+        self.0.random_range(0..len.max(1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Draws;
+
+    #[test]
+    fn draws_follow_their_seed_and_stream() {
+        let take = |mut d: Draws| (0..8).map(|_| d.unit()).collect::<Vec<_>>();
+        assert_eq!(take(Draws::new(3)), take(Draws::new(3)));
+        assert_ne!(take(Draws::new(3)), take(Draws::new(4)));
+        assert_ne!(take(Draws::stream(3, 0)), take(Draws::stream(3, 1)));
+        let mut d = Draws::new(5);
+        for _ in 0..1000 {
+            let u = d.uniform(-2.0, 3.0);
+            assert!((-2.0..3.0).contains(&u), "{u}");
+            assert!(d.index(3) < 3);
+        }
+        assert_eq!(d.uniform(1.5, 1.5).to_bits(), 1.5_f64.to_bits());
+        assert_eq!(d.index(0), 0);
     }
 }
