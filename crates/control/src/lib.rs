@@ -6,7 +6,8 @@
 //! nonholonomic n-pendulum driven through Nakamura–Chung–Sørdalen gears, its Frenet matrices
 //! K_l, K_s for any n and the paper's two arm laws; exact bounded-input steering of the 3-link
 //! arm and the "steer, then follow" strategy that makes the laws converge under actuator limits;
-//! actuator limits; the arm's mount on the platform and the arm base frame K_0 it gives.
+//! actuator limits; the arm's mount on the platform, the arm base frame K_0 it gives and the link
+//! frames K_1..K_n.
 //!
 //! What is not: no integration, no I/O, no physics. f64 and nalgebra only; every function is a
 //! function of its arguments, so the ideal and physical engines share it unchanged.
@@ -29,7 +30,7 @@ pub use controller::{
 };
 pub use error::ControlError;
 pub use limits::{ActuatorLimits, PlatformAccel};
-pub use mount::ArmMount;
+pub use mount::{ArmMount, world_from_links};
 pub use path::{Circle, Composite, Line, Path, PathFrame, Projection, SegmentSpec, Turn};
 pub use platform::{PlatformErrors, PlatformPose, PlatformVelocity, SamsonLaw};
 pub use strategy::{

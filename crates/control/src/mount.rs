@@ -1,5 +1,6 @@
-//! Where the arm's base sits on the platform, and the arm base frame K_0 that follows: the one
-//! definition the engines, the physical mechanism and the viewer use.
+//! Where the arm's base sits on the platform, the arm base frame K_0 that follows, and the link
+//! frames K_1..K_n the joint angles give: the one definition the engines, the physical
+//! mechanism and the viewer use.
 //!
 //! Frames. The world: z up, the ground at z = 0. The platform frame: origin at the reference
 //! point M on the ground, x along the heading, z up. K_0: origin on joint 1's axis, x along the
@@ -63,6 +64,27 @@ impl ArmMount {
     }
 }
 
+/// The link frames K_1..K_n at the joint angles `joints_rad` (one per link), in the frame
+/// `world_from_k0` maps K_0 into: K_i is K_{i−1} moved along its x by l_{i−1} and turned by θ_i
+/// about its z (n̂). Joint i sits at K_i's origin and link i lies along K_i's x.
+#[must_use]
+pub fn world_from_links(
+    world_from_k0: Isometry3<f64>,
+    link_lengths_m: &[f64],
+    joints_rad: &[f64],
+) -> Vec<Isometry3<f64>> {
+    let mut frames = Vec::with_capacity(joints_rad.len());
+    let mut world_from_link = world_from_k0;
+    for (i, theta_rad) in joints_rad.iter().enumerate() {
+        if i > 0 {
+            world_from_link *= Translation3::new(link_lengths_m[i - 1], 0.0, 0.0);
+        }
+        world_from_link *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *theta_rad);
+        frames.push(world_from_link);
+    }
+    frames
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +119,24 @@ mod tests {
         }
         let chassis = mount.chassis_from_k0(0.1);
         assert!((chassis.translation.vector - Vector3::new(0.1, 0.0, 0.35)).norm() < 1e-15);
+    }
+
+    /// Joint i+1 sits where link i ends, and each frame's x is the sum of the angles so far:
+    /// the planar forward kinematics written with sin/cos.
+    #[test]
+    fn link_frames_chain_along_the_links() {
+        let lengths_m = [0.65, 0.5, 0.2];
+        let joints_rad = [0.3, -1.1, 2.0];
+        let frames = world_from_links(Isometry3::identity(), &lengths_m, &joints_rad);
+        assert_eq!(frames.len(), 3);
+        let (mut at_m, mut angle_rad) = (Vector3::zeros(), 0.0);
+        for ((frame, l), th) in frames.iter().zip(lengths_m).zip(joints_rad) {
+            angle_rad += th;
+            let x = Vector3::new(angle_rad.cos(), angle_rad.sin(), 0.0);
+            assert!((frame.translation.vector - at_m).norm() < 1e-15);
+            assert!((frame.rotation * Vector3::x() - x).norm() < 1e-15);
+            assert!((frame.rotation * Vector3::z() - Vector3::z()).norm() < 1e-15);
+            at_m += l * x;
+        }
     }
 }

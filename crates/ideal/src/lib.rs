@@ -15,7 +15,7 @@ mod integrate;
 
 pub use integrate::Workspace;
 
-use dnmm_control::{ArmGeometry, ArmMount, Command, PlatformPose, Sensors};
+use dnmm_control::{ArmGeometry, ArmMount, Command, PlatformPose, Sensors, world_from_links};
 use dnmm_engine::{Engine, EngineError, EngineKind, Pose3, Shape, VisualBody};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -327,17 +327,19 @@ impl Engine for IdealEngine {
                 );
             out.push(pose3(&wheel));
         }
-        // K_0 on the chassis, whose origin is M at axle height.
-        let mut frame = chassis * v.mount.chassis_from_k0(v.wheel_radius_m);
-        let mut joints = Vec::with_capacity(self.arm.n_joints());
-        for (l, th) in self.arm.link_lengths_m().iter().zip(&self.state[3..]) {
-            frame *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *th);
-            joints.push(frame);
-            out.push(pose3(&(frame * Translation3::new(0.5 * l, 0.0, 0.0))));
-            frame *= Translation3::new(*l, 0.0, 0.0);
+        // K_0 on the chassis, whose origin is M at axle height, and the link frames from it.
+        let n = self.arm.n_joints();
+        let links = world_from_links(
+            chassis * v.mount.chassis_from_k0(v.wheel_radius_m),
+            self.arm.link_lengths_m(),
+            &self.state[3..],
+        );
+        for (link, l) in links.iter().zip(self.arm.link_lengths_m()) {
+            out.push(pose3(&(link * Translation3::new(0.5 * l, 0.0, 0.0))));
         }
-        for j in joints.iter().take(self.arm.n_joints() - 1) {
-            out.push(pose3(j));
+        // Gear i's ball at K_i's origin (i = 1..n−1).
+        for joint in links.iter().take(n - 1) {
+            out.push(pose3(joint));
         }
     }
 

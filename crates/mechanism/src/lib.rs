@@ -25,9 +25,7 @@ pub use range::{Count, Range};
 pub use spec::{ArmSpec, Guard, PhysicalSpec, PlatformSpec, SolverSettings};
 pub use validate::{domain, validate};
 
-/// Where the arm's base sits on the chassis, and the arm base frame K_0 it gives
-/// ([`Mount::chassis_from_k0`]): the controllers' [`dnmm_control::ArmMount`], one definition.
-pub use dnmm_control::ArmMount as Mount;
+use dnmm_control::ArmMount;
 
 /// A validated robot: its description, the arm's links and mount, and the layout they give.
 /// The only way to get one is [`Robot::new`], so every field is in its domain.
@@ -35,7 +33,7 @@ pub use dnmm_control::ArmMount as Mount;
 pub struct Robot {
     spec: PhysicalSpec,
     link_lengths_m: Vec<f64>,
-    mount: Mount,
+    mount: ArmMount,
     input_radii_m: Vec<f64>,
     layout: ArmLayout,
     arm_bodies: ArmBodies,
@@ -52,7 +50,7 @@ impl Robot {
     pub fn new(
         spec: PhysicalSpec,
         link_lengths_m: Vec<f64>,
-        mount: Mount,
+        mount: ArmMount,
     ) -> Result<Self, MechanismError> {
         if link_lengths_m.len() < 2 {
             return Err(MechanismError::invalid(
@@ -102,7 +100,7 @@ impl Robot {
 
     /// The arm's mount on the chassis.
     #[must_use]
-    pub fn mount(&self) -> Mount {
+    pub fn mount(&self) -> ArmMount {
         self.mount
     }
 

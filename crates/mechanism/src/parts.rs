@@ -16,6 +16,7 @@ use crate::layout::ArmLayout;
 use crate::mass::{PartBody, Shape, Solid};
 use crate::material::{ALUMINIUM, BATTERY, BEARING_STEEL, NYLON, RUBBER, STEEL};
 use crate::spec::{ArmSpec, PlatformSpec};
+use dnmm_control::ArmMount;
 use nalgebra::{Vector2, Vector3};
 
 /// Axial width of a joint sphere's running ring (m).
@@ -75,7 +76,7 @@ impl PlatformBodies {
     /// The platform of `spec` carrying an arm whose base is at `mount` (no mast for `None`,
     /// or for a base on or below the chassis top).
     #[must_use]
-    pub fn new(spec: &PlatformSpec, mount: Option<&crate::Mount>) -> Self {
+    pub fn new(spec: &PlatformSpec, mount: Option<&ArmMount>) -> Self {
         let r = spec.wheel_radius_m;
         let top_m = 0.5 * spec.chassis_size_m[2];
         let mast_m = mount.and_then(|m| {
@@ -403,14 +404,14 @@ impl ArmBodies {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use crate::{Mount, PhysicalSpec, Robot};
+    use crate::{PhysicalSpec, Robot};
     use nalgebra::Vector3;
 
     fn robot() -> Robot {
         Robot::new(
             PhysicalSpec::default(),
             vec![0.65, 0.65, 0.2],
-            Mount {
+            ArmMount {
                 forward_m: 0.0,
                 height_m: 0.3,
             },
@@ -424,15 +425,7 @@ mod tests {
         let links = r.link_lengths_m();
         let layout = r.layout();
         let bodies = r.arm_bodies();
-        let mut frames = Vec::new();
-        let mut pose = nalgebra::Isometry3::identity();
-        for (i, t) in th.iter().enumerate() {
-            if i > 0 {
-                pose *= nalgebra::Translation3::new(links[i - 1], 0.0, 0.0);
-            }
-            pose *= nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *t);
-            frames.push(pose);
-        }
+        let frames = dnmm_control::world_from_links(nalgebra::Isometry3::identity(), links, th);
         let mut m = 0.0;
         let mut s = Vector3::zeros();
         let mut add = |k: usize, b: &PartBody, at: Vector3<f64>| {
@@ -502,7 +495,7 @@ mod tests {
         // A base 0.3 m up stands on a 0.14 m mast above the 0.16 m chassis top.
         let [bottom, top] = p.mast_m.unwrap();
         assert!((top.z - bottom.z - 0.14).abs() < 1e-12);
-        let low = Mount {
+        let low = ArmMount {
             forward_m: 0.0,
             height_m: 0.15,
         };

@@ -251,10 +251,7 @@ impl Scenario {
                 format!("needs {} angles, one per link", arm.n_joints()),
             ));
         }
-        let mount = ArmMount {
-            forward_m: a.mount_m[0],
-            height_m: a.mount_m[1],
-        };
+        let mount = a.mount();
         let arm_path = cx.path("arm.path", &a.path)?;
         let ee_m = arm.forward_kinematics_m(&a.initial_joints_rad);
         let proj = arm_path.project_global(ee_m);

@@ -4,7 +4,8 @@
 
 use crate::error::ScenarioError;
 use crate::types::Scenario;
-use dnmm_mechanism::{MechanismError, Mount, Robot};
+use dnmm_mechanism::range::bound;
+use dnmm_mechanism::{MechanismError, Robot};
 
 /// Most physics steps one control period may take: a finer `physical.solver.dt_s` is refused,
 /// since a run at this bound already runs thousands of times slower than real time (and one
@@ -19,14 +20,10 @@ impl Scenario {
     /// A value out of its range, or parts that do not fit the links; each names the file and
     /// the field.
     pub fn robot(&self, file: &str) -> Result<Robot, ScenarioError> {
-        let mount = Mount {
-            forward_m: self.arm.mount_m[0],
-            height_m: self.arm.mount_m[1],
-        };
         let robot = Robot::new(
             self.physical.clone(),
             self.arm.link_lengths_m.clone(),
-            mount,
+            self.arm.mount(),
         )
         .map_err(|e| from_mechanism(file, e))?;
         Ok(robot)
@@ -45,11 +42,11 @@ impl Scenario {
             return Err(ScenarioError::Invalid {
                 file: file.to_owned(),
                 field: "physical.solver.dt_s".to_owned(),
-                value: format!("{dt_s:e}"),
+                value: format!("{dt_s:?}"),
                 reason: format!(
                     "the control period {period_s} s would take {ratio:.3e} physics steps; at \
-                     most {MAX_PHYSICS_STEPS_PER_PERIOD} per period are allowed (dt_s >= {:e} s)",
-                    period_s / f64::from(MAX_PHYSICS_STEPS_PER_PERIOD)
+                     most {MAX_PHYSICS_STEPS_PER_PERIOD} per period are allowed (dt_s >= {} s)",
+                    bound(period_s / f64::from(MAX_PHYSICS_STEPS_PER_PERIOD))
                 ),
             });
         }
@@ -97,5 +94,23 @@ fn from_mechanism(file: &str, e: MechanismError) -> ScenarioError {
             value: String::new(),
             reason: e.to_string(),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The smallest step prints as every range's bound does: 0.001, not 1e-3.
+    #[test]
+    fn the_smallest_step_prints_as_a_range_bound() {
+        let (file, text) = crate::builtin("paper-orientation").unwrap();
+        let mut s = crate::load_str(&file, text, &[]).unwrap();
+        s.simulation.control_period_s = 10.0;
+        s.physical.solver.dt_s = 1e-9;
+        let e = s.check_physics_steps(&file).unwrap_err().to_string();
+        assert!(e.contains("(dt_s >= 0.001 s)"), "{e}");
+        assert!(e.contains("1e-9"), "{e}");
     }
 }

@@ -9,7 +9,7 @@
 //! period is at most the duration, Λ is positive definite, …); those are written too.
 
 use crate::bounds::TUNING;
-use dnmm_control::StrategyTuning;
+use dnmm_control::{ArmMount, StrategyTuning};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use std::fmt;
@@ -291,6 +291,18 @@ pub struct Arm {
     /// What drives the arm to the path under actuator bounds (default: the paper's law alone).
     #[serde(default)]
     pub strategy: ArmStrategy,
+}
+
+impl Arm {
+    /// Where the arm's base sits on the platform: `mount_m` as the controllers, the engines
+    /// and the mechanism take it.
+    #[must_use]
+    pub fn mount(&self) -> ArmMount {
+        ArmMount {
+            forward_m: self.mount_m[0],
+            height_m: self.mount_m[1],
+        }
+    }
 }
 
 /// How the arm law is used.

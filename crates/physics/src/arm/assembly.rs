@@ -10,6 +10,7 @@ use super::{Arm, PreloadSpring};
 use crate::convert::{from_rapier_pose, to_rapier, to_rapier_pose};
 use crate::platform::arm_structure_groups;
 use crate::servo::Servo;
+use dnmm_control::world_from_links;
 use dnmm_mechanism::Robot;
 use dnmm_mechanism::mass::{PartBody, Shape};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -32,25 +33,6 @@ struct JointSite {
     anchor_in_parent_m: Vector3<f64>,
     /// The joint axis n̂ in the parent's frame.
     axis_in_parent: Vector3<f64>,
-}
-
-/// World poses of the kinematic frames K_1..K_n at the joint angles `joints_rad`: K_i is
-/// K_{i−1} moved along its x by l_{i−1} and turned by θ_i about its z (n̂).
-fn world_from_links(
-    world_from_k0: Isometry3<f64>,
-    link_lengths_m: &[f64],
-    joints_rad: &[f64],
-) -> Vec<Isometry3<f64>> {
-    let mut frames = Vec::with_capacity(joints_rad.len());
-    let mut world_from_link = world_from_k0;
-    for (i, theta_rad) in joints_rad.iter().enumerate() {
-        if i > 0 {
-            world_from_link *= Translation3::new(link_lengths_m[i - 1], 0.0, 0.0);
-        }
-        world_from_link *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *theta_rad);
-        frames.push(world_from_link);
-    }
-    frames
 }
 
 impl Builder<'_> {

@@ -7,9 +7,9 @@ use crate::PhysicsError;
 use crate::arm::{Arm, ArmPlacement};
 use crate::engine::ASSEMBLY_STEPS;
 use crate::world::new_world;
-use dnmm_control::{ArmGeometry, ArmInput};
+use dnmm_control::{ArmGeometry, ArmInput, ArmMount};
 use dnmm_ideal::Workspace;
-use dnmm_mechanism::{ArmLayout, ArmSpec, Mount, PhysicalSpec, Robot, SolverSettings};
+use dnmm_mechanism::{ArmLayout, ArmSpec, PhysicalSpec, Robot, SolverSettings};
 use rapier3d::prelude::*;
 
 /// The physical arm and its ideal twin, stepping together.
@@ -60,7 +60,7 @@ impl ArmRig {
         gravity_m_s2: f64,
         q0_rad: &[f64],
     ) -> Result<Self, PhysicsError> {
-        let mount = Mount {
+        let mount = ArmMount {
             forward_m: 0.0,
             height_m: 0.0,
         };

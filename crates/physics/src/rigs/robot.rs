@@ -4,15 +4,15 @@
 
 use crate::PhysicsError;
 use crate::engine::PhysicalEngine;
-use dnmm_control::{ArmInput, Command, PlatformPose, PlatformVelocity};
+use dnmm_control::{ArmInput, ArmMount, Command, PlatformPose, PlatformVelocity};
 use dnmm_engine::Engine;
-use dnmm_mechanism::{Guard, Mount, PhysicalSpec, Robot, SolverSettings};
+use dnmm_mechanism::{Guard, PhysicalSpec, Robot, SolverSettings};
 
 /// The arm's link lengths in the built-in scenarios (m).
 pub const LINK_LENGTHS_M: [f64; 3] = [0.65, 0.65, 0.2];
 
 /// The built-in scenarios' mount: on the mast, clear of the chassis and the floor.
-pub const MOUNT: Mount = Mount {
+pub const MOUNT: ArmMount = ArmMount {
     forward_m: 0.0,
     height_m: 1.7,
 };
