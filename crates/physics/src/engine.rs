@@ -571,18 +571,16 @@ impl Engine for PhysicalEngine {
         out.extend(self.arm.spring_strokes(&self.world));
         // Ratio error of gear i: measured θ̇_{i+1} minus what (4) gives at the present angles
         // and input (rad/s).
-        let mut predicted_rad_s = vec![0.0; self.geometry.n_joints()];
-        self.geometry.joint_rates(
-            &self.sensors.joints_rad,
-            self.arm_input,
-            &mut predicted_rad_s,
-        );
-        out.extend(
-            self.last_joint_rates[1..]
-                .iter()
-                .zip(&predicted_rad_s[1..])
-                .map(|(measured, predicted)| measured - predicted),
-        );
+        // Computed in place: this runs every tick.
+        let start = out.len();
+        out.resize(start + self.geometry.n_joints(), 0.0);
+        self.geometry
+            .joint_rates(&self.sensors.joints_rad, self.arm_input, &mut out[start..]);
+        // θ̇_1 is u1 itself; only the gears' rows are diagnostics.
+        out.remove(start);
+        for (slot, measured) in out[start..].iter_mut().zip(&self.last_joint_rates[1..]) {
+            *slot = measured - *slot;
+        }
         let [speed, spin] = self.fastest();
         out.extend([speed, spin]);
     }
