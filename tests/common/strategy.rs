@@ -2,7 +2,7 @@
 //! tests: seeded starts, one run per start, and the verdict on its summary.
 
 use dnmm_control::EntryTable;
-use dnmm_engine::{ArmTask, Criteria, Summary, SummarySink, TickSink};
+use dnmm_engine::{Summary, TickSink};
 use dnmm_scenario::Engines;
 use dnmm_sim::Session;
 use std::f64::consts::PI;
@@ -49,14 +49,8 @@ pub fn judge(
     {
         tables.push(t);
     }
-    let task = ArmTask::of(session.built().controller.arm_law());
-    let with_orientation = task.with_orientation();
-    let criteria = if engines == Engines::Physical {
-        Criteria::physical(with_orientation)
-    } else {
-        Criteria::ideal(with_orientation)
-    };
-    let mut sink = SummarySink::new(vec![criteria]);
+    let task = session.arm_task();
+    let mut sink = session.summary_sink();
     let report = session.run(&mut sink as &mut dyn TickSink).unwrap();
     let summary = sink.summaries().remove(0);
     let r = &report.engines[0];

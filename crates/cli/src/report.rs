@@ -7,10 +7,7 @@
 use crate::args::{ReportArgs, ScenarioArgs};
 use crate::exit::{Failure, input, runtime};
 use anyhow::Context as _;
-use dnmm_engine::{
-    ArmTask, Criteria, EngineInfo, FOLLOW_SPEED_SHARE, FanOut, SinkError, Summary, SummarySink,
-    Tick, TickSink,
-};
+use dnmm_engine::{EngineInfo, FOLLOW_SPEED_SHARE, FanOut, SinkError, Summary, Tick, TickSink};
 use dnmm_report::{Figure, Series, markdown_table, render_svg, rms_difference};
 use dnmm_scenario::Engines;
 use std::fmt::Write as _;
@@ -167,8 +164,7 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
         for w in &session.built().warnings {
             eprintln!("warning: {name}: {w}");
         }
-        let task = ArmTask::of(session.built().controller.arm_law());
-        let with_orientation = task.with_orientation();
+        let task = session.arm_task();
         let options = session.options();
         let every = ((0.05 / options.control_period_s).round() as u64).max(1);
         let mut collect = Collect {
@@ -176,10 +172,7 @@ pub fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
             names: Vec::new(),
             samples: Vec::new(),
         };
-        let mut summary = SummarySink::new(vec![
-            Criteria::ideal(with_orientation),
-            Criteria::physical(with_orientation),
-        ]);
+        let mut summary = session.summary_sink();
         if !args.quiet {
             println!(
                 "report: running {name} on both engines for {} s",

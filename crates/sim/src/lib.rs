@@ -12,7 +12,9 @@
 //! handling.
 
 use dnmm_control::EntryTable;
-use dnmm_engine::{Engine, RunError, RunOptions, RunReport, TickSink};
+use dnmm_engine::{
+    ArmTask, Criteria, Engine, RunError, RunOptions, RunReport, SummarySink, TickSink,
+};
 use dnmm_ideal::{IdealEngine, IdealError, IdealMode, VisualGeometry};
 use dnmm_physics::PhysicsError;
 use dnmm_physics::engine::PhysicalEngine;
@@ -250,6 +252,27 @@ impl Session {
             .map(|s| Arc::clone(s.entries()))
     }
 
+    /// What the arm law asks of the arm (with or without orientation, v2), for the verdict.
+    #[must_use]
+    pub fn arm_task(&self) -> ArmTask {
+        ArmTask::of(self.built.controller.arm_law())
+    }
+
+    /// A summary sink that judges each engine of this session by its own criteria
+    /// ([`Criteria::ideal`], [`Criteria::physical`]), in the order [`Session::run`] runs them.
+    #[must_use]
+    pub fn summary_sink(&self) -> SummarySink {
+        let with_orientation = self.arm_task().with_orientation();
+        let engines = self.engines();
+        let criteria = [
+            engines.ideal().then(|| Criteria::ideal(with_orientation)),
+            engines
+                .physical()
+                .then(|| Criteria::physical(with_orientation)),
+        ];
+        SummarySink::new(criteria.into_iter().flatten().collect())
+    }
+
     /// Duration and control period of the run.
     #[must_use]
     pub fn options(&self) -> RunOptions {
@@ -309,7 +332,8 @@ impl Draws {
     }
 
     /// Uniform in [`lo`, `hi`) (`lo` when they are equal): `lo + (hi − lo)·u`, computed here and
-    /// not by `rand`'s ranges, which refuse an empty range or a span that overflows.
+    /// not by `rand`'s ranges, which refuse an empty range. The span `hi − lo` must be finite
+    /// (the sweep refuses a range whose span overflows).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
     }

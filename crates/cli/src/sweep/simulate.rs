@@ -1,10 +1,10 @@
 //! One run of a sweep: the scenario with the run's overrides, on the chosen engines, measured
-//! by a [`SummarySink`], with the arm's task the verdict needs ([`ArmTask`]).
+//! by the session's summary sink, with the arm's task the verdict needs ([`ArmTask`]).
 
 use crate::args::{EngineChoice, ScenarioArgs};
 use crate::exit::Failure;
 use dnmm_control::EntryTable;
-use dnmm_engine::{ArmTask, Criteria, EngineReport, Summary, SummarySink, TickSink};
+use dnmm_engine::{ArmTask, EngineReport, Summary, TickSink};
 use std::sync::{Arc, Mutex};
 
 /// The sweep's scenario, read once: every run starts from the same text. Messages name it by
@@ -51,19 +51,8 @@ pub(super) fn simulate(
     {
         shared.push(table);
     }
-    let task = ArmTask::of(session.built().controller.arm_law());
-    let with_orientation = task.with_orientation();
-    let engines = session.engines();
-    let criteria = [
-        engines.ideal().then(|| Criteria::ideal(with_orientation)),
-        engines
-            .physical()
-            .then(|| Criteria::physical(with_orientation)),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    let mut summary = SummarySink::new(criteria);
+    let task = session.arm_task();
+    let mut summary = session.summary_sink();
     let report = session
         .run(&mut summary as &mut dyn TickSink)
         .map_err(|e| e.to_string())?;
