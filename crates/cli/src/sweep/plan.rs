@@ -72,6 +72,9 @@ pub(super) fn parse_axis(arg: &str, random: bool) -> Result<Axis, Failure> {
         if lo > hi {
             return Err(bad(&format!("the range is empty ({lo} > {hi})")));
         }
+        if !(hi - lo).is_finite() {
+            return Err(bad(&format!("the range's span {hi} − {lo} overflows")));
+        }
         return Ok(Axis {
             key: key.to_owned(),
             values: Values::Range { lo, hi },
@@ -268,6 +271,8 @@ mod tests {
         assert!(parse_axis("a=0..1", false).is_err());
         assert!(parse_axis("a=1..0", true).is_err());
         assert!(parse_axis("a=1,,2", false).is_err());
+        // Each end is finite, the span is not: the draws would be ±inf.
+        assert!(parse_axis("a=-1e308..1e308", true).is_err());
     }
 
     /// The fingerprint hashes the parsed values under names of its own, so that renaming a
