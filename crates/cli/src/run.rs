@@ -11,12 +11,6 @@ use std::process::ExitCode;
 
 /// Runs the scenario; exit 1 when an engine stopped early, 130 or 143 when interrupted.
 pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
-    if let Err(e) = crate::interrupt::install() {
-        eprintln!(
-            "warning: cannot catch SIGINT and SIGTERM ({e}): an interrupted run will end \
-             without its summary"
-        );
-    }
     let mut session = args.scenario.session(args.engine.engines())?;
     let name = session.name().to_owned();
     for w in &session.built().warnings {
@@ -49,6 +43,14 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let mut stop = crate::interrupt::StopOnSignal;
     let mut viewer = crate::stream::open(args, &name, session.scenario(), session.built())?;
     let mut progress = crate::progress::Progress::new(session.options().duration_s, args.quiet);
+    // Caught only from here on: before the first tick a signal ends the process at once, as
+    // a slow start (the strategy's entry table, a viewer) should.
+    if let Err(e) = crate::interrupt::install() {
+        eprintln!(
+            "warning: cannot catch SIGINT and SIGTERM ({e}): an interrupted run will end \
+             without its summary"
+        );
+    }
     let started = std::time::Instant::now();
     let result = {
         let mut sinks = FanOut::new();
