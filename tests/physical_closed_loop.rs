@@ -8,7 +8,7 @@
 //! |θ̃| < 0.01 rad over the last second (its law converges with a time constant of 8.9 s on
 //! both engines alike), arm |l_m| < 2 mm over the whole last 10 s (not at one instant: an arm
 //! that wanders may pass through the target at t = 60 s), with |θ̃_m| < 0.02 rad (orientation)
-//! or ṡ ≥ 0.8·v2 over the last 10 s (no orientation). The platform's commands respect the
+//! or ṡ of v2's sign with |ṡ| ≥ 0.8·|v2| over the last 10 s (no orientation). The platform's commands respect the
 //! acceleration bounds (1 m/s², 2 rad/s²) on both engines, and the arm's commands do not jump
 //! when kernel following takes over from steering; no body comes within a factor ten of
 //! the guard's bounds (50 m/s, 5000 rad/s), which lie ten times below Rapier's speed cap (spin

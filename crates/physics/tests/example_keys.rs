@@ -1,9 +1,9 @@
 //! The examples' `--set KEY=VALUE` (`examples/scenario_keys`): the keys of a scenario's
 //! `[physical]` section, applied to the default built-in scenario and checked as `dnmm check`
-//! checks them. `arm_open_loop` and `accuracy_cost` used to read words of their own, where a
-//! mistyped one fell back to a default (`arm_open_loop stagez` ran the sine inputs); here a
-//! mistyped key, a value out of its range and a key the example does not read are errors that
-//! name the key, and the keys it does read arrive in the spec, the rest at their defaults.
+//! checks them: a mistyped key, a value out of its range and a key the example does not read
+//! are errors that name the key (a silent fall-back to a default would run another experiment
+//! than the one asked for), and the keys it does read arrive in the spec, the rest at their
+//! defaults.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 

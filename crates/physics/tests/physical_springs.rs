@@ -154,7 +154,6 @@ fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest
     let listed = engine.inventory().springs;
     let arm = &engine.arm.springs;
     let suspension = &engine.platform.suspension;
-    let mut checked = 0;
     for entry in &listed {
         let named = |s: &&PreloadSpring| s.name == entry.name;
         // The mass a spring carries and the damping ratio it is built for.
@@ -199,9 +198,7 @@ fn every_spring_of_the_robot_is_damped_for_its_part_and_no_stop_is_armed_at_rest
             c.damping_n_s_m
         );
         assert!(!spring.stops_armed(), "{}", spring.name);
-        checked += 1;
     }
-    assert_eq!(checked, listed.len());
     assert_eq!(
         listed.len(),
         arm.len() + suspension.len(),
