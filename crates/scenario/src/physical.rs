@@ -100,7 +100,6 @@ fn from_mechanism(file: &str, e: MechanismError) -> ScenarioError {
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
-    use super::*;
 
     /// The smallest step prints as every range's bound does: 0.001, not 1e-3.
     #[test]
