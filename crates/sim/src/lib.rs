@@ -109,10 +109,7 @@ fn ghost(s: &Scenario, robot: &dnmm_scenario::Robot) -> VisualGeometry {
         chassis_half_m: p.chassis_size_m.map(|v| 0.5 * v),
         wheel_radius_m: p.wheel_radius_m,
         wheel_separation_m: p.wheel_separation_m,
-        mount: dnmm_control::ArmMount {
-            forward_m: s.arm.mount_m[0],
-            height_m: s.arm.mount_m[1],
-        },
+        mount: s.arm.mount(),
         ball_radius_m: s.physical.arm.ball_radius_m,
         link_radius_m: s.physical.arm.link_radius_m,
         mast_m,
