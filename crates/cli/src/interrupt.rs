@@ -1,11 +1,10 @@
 //! SIGINT and SIGTERM during a run: the first one sets a flag that the run reads before every
-//! control tick ([`StopOnSignal`]), so the run stops at the next tick, flushes its outputs and
+//! control tick ([`flag`]), so the run stops at the next tick, flushes its outputs and
 //! prints its summary; a second one gets the signal's default action and ends the process at
 //! once (the way out of a flush that hangs).
 //!
 //! Only `dnmm run` installs the handler; the other commands keep the default action.
 
-use dnmm_engine::{EngineInfo, SinkError, Tick, TickSink};
 use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -67,20 +66,7 @@ impl Signal {
     }
 }
 
-/// Asks the runner to stop once a signal came; records nothing.
-pub struct StopOnSignal;
-
-impl TickSink for StopOnSignal {
-    fn begin(&mut self, _engines: &[EngineInfo]) -> Result<(), SinkError> {
-        Ok(())
-    }
-    fn record(&mut self, _tick: &Tick<'_>) -> Result<(), SinkError> {
-        Ok(())
-    }
-    fn finish(&mut self) -> Result<(), SinkError> {
-        Ok(())
-    }
-    fn stop_requested(&self) -> bool {
-        STOP.load(Ordering::Relaxed)
-    }
+/// The flag the first signal sets, for the run's [`dnmm_engine::FanOut::stop_when`].
+pub fn flag() -> &'static AtomicBool {
+    &STOP
 }

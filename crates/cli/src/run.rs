@@ -40,7 +40,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         None => None,
     };
     let mut null = NullSink;
-    let mut stop = crate::interrupt::StopOnSignal;
     let mut viewer = crate::stream::open(args, &name, session.scenario(), session.built())?;
     let mut progress = crate::progress::Progress::new(session.options().duration_s, args.quiet);
     // Caught only from here on: before the first tick a signal ends the process at once, as
@@ -62,7 +61,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             sinks.push(&mut v.sink);
         }
         sinks.push(&mut progress);
-        sinks.push(&mut stop);
+        sinks.stop_when(crate::interrupt::flag());
         session.run(&mut sinks as &mut dyn TickSink)
     };
     let wall_s = started.elapsed().as_secs_f64();
@@ -102,7 +101,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     for s in &stopped {
         eprintln!("stopped early: {s}");
     }
-    // Only the handler's sink asks to stop, so a stop has a signal behind it.
+    // Only the handler's flag asks to stop, so a stop has a signal behind it.
     if let Some((t_s, signal)) = report.interrupted_at_s.zip(crate::interrupt::received()) {
         eprintln!(
             "interrupted by {}: stopped at t = {t_s:.3} s of {} s simulated; the summary and \

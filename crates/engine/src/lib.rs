@@ -20,6 +20,7 @@ pub use runner::{
 pub use summary::{ArmTask, Criteria, FOLLOW_SPEED_SHARE, Summary, SummarySink};
 
 use dnmm_control::{Command, ControlOutput, Sensors};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What went wrong inside an engine while stepping.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -336,21 +337,28 @@ impl TickSink for NullSink {
     }
 }
 
-/// Forwards every call to several sinks (e.g. a CSV file and a viewer stream).
+/// Forwards every call to several sinks (e.g. a CSV file and a viewer stream), and asks the
+/// runner to stop when one of them does or when its stop flag is set.
 #[derive(Default)]
 pub struct FanOut<'a> {
     sinks: Vec<&'a mut dyn TickSink>,
+    stop: Option<&'a AtomicBool>,
 }
 
 impl<'a> FanOut<'a> {
     /// An empty fan-out.
     #[must_use]
     pub fn new() -> Self {
-        Self { sinks: Vec::new() }
+        Self::default()
     }
     /// Adds a sink.
     pub fn push(&mut self, sink: &'a mut dyn TickSink) {
         self.sinks.push(sink);
+    }
+    /// Ends the run at the next tick once `flag` is set (by a signal handler, another thread,
+    /// a user interface); what the sinks hold up to there is flushed as at a normal end.
+    pub fn stop_when(&mut self, flag: &'a AtomicBool) {
+        self.stop = Some(flag);
     }
 }
 
@@ -365,7 +373,8 @@ impl TickSink for FanOut<'_> {
         self.sinks.iter().any(|s| s.wants_poses())
     }
     fn stop_requested(&self) -> bool {
-        self.sinks.iter().any(|s| s.stop_requested())
+        self.stop.is_some_and(|f| f.load(Ordering::Relaxed))
+            || self.sinks.iter().any(|s| s.stop_requested())
     }
     fn finish(&mut self) -> Result<(), SinkError> {
         // Flush every sink even if one fails; report the first failure.
