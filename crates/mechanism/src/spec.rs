@@ -1,15 +1,16 @@
 //! The robot's physical description as a scenario's `[physical]` section writes it. Every field
-//! has a default (the robot dnmm ships), so a scenario names only what it changes.
+//! has a default (the robot dnmm ships), so a scenario names only what it changes; written out
+//! (`Serialize`), it has every field under the same keys.
 
 #[cfg(feature = "serde")]
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Everything the physical robot is built from, but the arm's link lengths and mount (the
 /// kinematic description shared with the controllers).
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Deserialize),
+    derive(Deserialize, Serialize),
     serde(deny_unknown_fields, default)
 )]
 pub struct PhysicalSpec {
@@ -41,7 +42,7 @@ impl Default for PhysicalSpec {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Deserialize),
+    derive(Deserialize, Serialize),
     serde(deny_unknown_fields, default)
 )]
 pub struct SolverSettings {
@@ -91,7 +92,7 @@ impl Default for SolverSettings {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Deserialize),
+    derive(Deserialize, Serialize),
     serde(deny_unknown_fields, default)
 )]
 pub struct PlatformSpec {
@@ -165,7 +166,7 @@ impl Default for PlatformSpec {
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Deserialize),
+    derive(Deserialize, Serialize),
     serde(deny_unknown_fields, default)
 )]
 pub struct ArmSpec {
@@ -265,7 +266,7 @@ impl ArmSpec {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Deserialize),
+    derive(Deserialize, Serialize),
     serde(deny_unknown_fields, default)
 )]
 pub struct Guard {

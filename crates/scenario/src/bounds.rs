@@ -1,7 +1,7 @@
 //! The named ranges a scenario's fields share (angles, durations, gains, the two planes' path
 //! ranges) and the one table of `[arm.strategy]`'s gains and thresholds: name, range and field
-//! of each. The reader of the file, the range table (`ranges`) and the schema's docs all take
-//! them from here.
+//! of each. The reader and the writer of the file, the range table (`ranges`) and the schema's
+//! docs all take them from here.
 
 use dnmm_control::StrategyTuning;
 use dnmm_mechanism::Range;
@@ -53,8 +53,8 @@ pub(crate) const ARM_PATH: PathRanges = PathRanges {
 
 /// A gain or threshold of `[arm.strategy]`: its name in the file, its range (with its unit) and
 /// where it lives in [`StrategyTuning`]. [`TUNING`] lists every one: the reader of the file
-/// finds a key there, the range table checks every value there, and the error for an unknown
-/// key lists the names there.
+/// finds a key there and the writer writes every entry, the range table checks every value there,
+/// and the error for an unknown key lists the names there.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TuningField {
     /// The key in `[arm.strategy]`, the field's name in [`StrategyTuning`].

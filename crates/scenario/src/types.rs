@@ -7,15 +7,19 @@
 //! should need more) but exclude what cannot be meant: infinities, NaN, 1e300, a negative
 //! length or gain. Some fields have further checks that involve other fields (the control
 //! period is at most the duration, Λ is positive definite, …); those are written too.
+//!
+//! Every type serializes under the file's own keys too, so that a parsed scenario written out
+//! reads back as itself (the sweep's fingerprint hashes that serialization).
 
 use crate::bounds::TUNING;
 use dnmm_control::{ArmMount, StrategyTuning};
-use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::ser::{SerializeMap as _, Serializer};
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A whole scenario: what to simulate, how, and with which controllers.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Short name, shown in reports.
@@ -41,7 +45,7 @@ pub struct Scenario {
 }
 
 /// Timing of a run.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
     /// Simulated duration, `(0, 1e6] s` (about 11 days).
@@ -51,7 +55,7 @@ pub struct Simulation {
 }
 
 /// Integration mode of the ideal engine.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum IdealModeKind {
     /// Zero-order hold over the control period, RK4 substeps.
@@ -62,7 +66,7 @@ pub enum IdealModeKind {
 }
 
 /// Ideal engine settings.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Ideal {
     /// `sampled` (default) or `continuous`.
@@ -101,7 +105,7 @@ impl Default for Ideal {
 }
 
 /// Actuator limits; each one optional.
-#[derive(Clone, Debug, Deserialize, PartialEq, Default)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Limits {
     /// |u1| bound, `(0, 1000] rad/s`.
@@ -120,7 +124,7 @@ pub struct Limits {
 }
 
 /// The platform: start, path, law.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Platform {
     /// Initial pose of the reference point M (axle midpoint).
@@ -132,7 +136,7 @@ pub struct Platform {
 }
 
 /// A planar pose.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Pose {
     /// x, `[-10000, 10000] m`.
@@ -144,7 +148,7 @@ pub struct Pose {
 }
 
 /// Gains of the law (11).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformController {
     /// Constant forward speed v, `[-100, 100] m/s` (0 stands still, < 0 reverses).
@@ -158,7 +162,7 @@ pub struct PlatformController {
 /// A planar path, parameterized by arc length. Its positions and lengths are bounded by the
 /// plane it lies in: the world for `platform.path` (10 km), the arm base frame for `arm.path`
 /// (100 m).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum PathSpec {
     /// An unbounded straight line.
@@ -170,7 +174,7 @@ pub enum PathSpec {
 }
 
 /// An unbounded line; s = 0 at `origin_m`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LineSpec {
     /// A point of the line; each coordinate in `[-10000, 10000] m` for `platform.path`,
@@ -181,7 +185,7 @@ pub struct LineSpec {
 }
 
 /// Direction of travel around a circle.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum Direction {
     /// Turning left, curvature +1/r.
@@ -191,7 +195,7 @@ pub enum Direction {
 }
 
 /// A full circle; s = 0 at polar angle `start_angle_rad` about the centre.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CircleSpec {
     /// Centre; each coordinate in `[-10000, 10000] m` for `platform.path`, `[-100, 100] m` for
@@ -207,7 +211,7 @@ pub struct CircleSpec {
 }
 
 /// A route of segments from a start pose; each segment starts where the last ended, tangent to it.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CompositeSpec {
     /// Start point; each coordinate in `[-10000, 10000] m` for `platform.path`, `[-100, 100] m`
@@ -223,7 +227,7 @@ pub struct CompositeSpec {
 }
 
 /// One segment of a composite route.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SegmentToml {
     /// Straight.
@@ -233,7 +237,7 @@ pub enum SegmentToml {
 }
 
 /// A straight segment.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LineSegment {
     /// Length, `(0, 10000] m` for `platform.path`, `(0, 100] m` for `arm.path`.
@@ -241,7 +245,7 @@ pub struct LineSegment {
 }
 
 /// An arc segment.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ArcSegment {
     /// Radius, `[0.001, 10000] m` for `platform.path`, `[0.001, 100] m` for `arm.path`.
@@ -251,7 +255,7 @@ pub struct ArcSegment {
 }
 
 /// Where the arm's gear ratios a_2..a_n come from.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(untagged, expecting = "a list of gear ratios, or \"geometry\"")]
 pub enum GearRatios {
     /// The values listed.
@@ -261,7 +265,7 @@ pub enum GearRatios {
 }
 
 /// A source of gear ratios other than a list.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum RatioSource {
     /// The physical robot's gear geometry.
@@ -269,7 +273,7 @@ pub enum RatioSource {
 }
 
 /// The arm: geometry, start, path, law.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Arm {
     /// l_1..l_n: `[2, 64] links`, each `[0.001, 100] m`.
@@ -306,7 +310,7 @@ impl Arm {
 }
 
 /// How the arm law is used.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ArmStrategyKind {
     /// The paper's law alone, from wherever the arm starts.
@@ -373,8 +377,31 @@ impl<'de> Deserialize<'de> for ArmStrategy {
     }
 }
 
+/// The same flat table, written from the same table of names: `kind`, the bounds that are
+/// set, then every gain and threshold of `bounds::TUNING`.
+impl Serialize for ArmStrategy {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let bounds = [
+            ("u_max_rad_s", self.u_max_rad_s),
+            ("accel_max_rad_s2", self.accel_max_rad_s2),
+        ];
+        let set = bounds.iter().filter(|(_, v)| v.is_some()).count();
+        let mut map = serializer.serialize_map(Some(1 + set + TUNING.len()))?;
+        map.serialize_entry("kind", &self.kind)?;
+        for (name, value) in bounds {
+            if let Some(value) = value {
+                map.serialize_entry(name, &value)?;
+            }
+        }
+        for f in &TUNING {
+            map.serialize_entry(f.name, &f.value(&self.tuning))?;
+        }
+        map.end()
+    }
+}
+
 /// Which of the paper's arm laws.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ArmLawKind {
     /// (19): regulate (l_m, θ̃_m).
@@ -384,7 +411,7 @@ pub enum ArmLawKind {
 }
 
 /// Arm law parameters (each law reads its own).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ArmController {
     /// `orientation` or `no-orientation`.
