@@ -58,11 +58,12 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         .file_name()
         .map_or_else(|| name.clone(), |f| f.to_string_lossy().into_owned());
     let source = Source { label, text };
-    // The file itself must be good: a bad base is bad input, not a sweep of failed rows.
-    base.load_text(&name, &source.text)?;
+    // The file itself must be good: a bad base is bad input, not a sweep of failed rows. Its
+    // values, parsed, are part of the sweep's identity (the text is what each run reads).
+    let scenario = base.load_text(&name, &source.text)?;
     let runs = plan(&axes, args.draws, args.seed);
     let sweep = Identity {
-        fingerprint: fingerprint(args, &axes, &source.text),
+        fingerprint: fingerprint(args, &axes, &scenario)?,
         runs: runs.len(),
     };
     let todo: Vec<usize> = (0..runs.len())

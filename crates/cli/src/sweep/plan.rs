@@ -3,7 +3,9 @@
 //! against).
 
 use crate::args::{EngineChoice, SweepArgs};
-use crate::exit::{Failure, input};
+use crate::exit::{Failure, input, runtime};
+use anyhow::Context as _;
+use dnmm_scenario::Scenario;
 use dnmm_sim::Draws;
 use std::process::ExitCode;
 
@@ -155,12 +157,34 @@ fn engine_name(engine: EngineChoice) -> &'static str {
     }
 }
 
-/// What the fingerprint hashes, as one JSON document whose names are chosen here (not Rust's
-/// field or variant names, which a rename would change): dnmm's version, the scenario's text
-/// (not its path, so that a copy on another machine matches) and every argument that decides
-/// the runs, as parsed (so that `a=1, 2` and `a=1,2` are one sweep; the seed only counts with
-/// `--draws`).
-fn identity_document(args: &SweepArgs, axes: &[Axis], scenario_text: &str) -> String {
+/// `value` with the keys of every object in sorted order: serde_json keeps them sorted, or,
+/// should a dependency turn on its `preserve_order`, as written (a struct's in declaration
+/// order, which a reordering of Rust fields would change); either way these bytes.
+fn sorted(value: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match value {
+        Value::Object(map) => {
+            let mut entries: Vec<(String, Value)> =
+                map.into_iter().map(|(k, v)| (k, sorted(v))).collect();
+            entries.sort_by(|a, b| a.0.cmp(&b.0));
+            Value::Object(entries.into_iter().collect())
+        }
+        Value::Array(items) => Value::Array(items.into_iter().map(sorted).collect()),
+        other => other,
+    }
+}
+
+/// What the fingerprint hashes, as one JSON document with its keys sorted: dnmm's version, the
+/// scenario as parsed (its values under the file's own keys, `--duration` applied: not its
+/// text, so that comments and layout do not count, nor its path, so that a copy on another
+/// machine matches) and every argument that decides the runs, as parsed, under names chosen
+/// here (not Rust's field or variant names, which a rename would change; `a=1, 2` and `a=1,2`
+/// are one sweep; the seed only counts with `--draws`).
+fn identity_document(
+    args: &SweepArgs,
+    axes: &[Axis],
+    scenario: &Scenario,
+) -> Result<String, serde_json::Error> {
     let axes: Vec<serde_json::Value> = axes
         .iter()
         .map(|a| match &a.values {
@@ -171,25 +195,27 @@ fn identity_document(args: &SweepArgs, axes: &[Axis], scenario_text: &str) -> St
     let draws = args
         .draws
         .map(|n| serde_json::json!({ "count": n, "seed": args.seed }));
-    // Keys in sorted order in every object: serde_json sorts them, or, should a dependency
-    // turn on its `preserve_order`, keeps them as written; either way these bytes.
-    serde_json::json!({
+    let document = serde_json::json!({
         "axes": axes,
         "dnmm": env!("CARGO_PKG_VERSION"),
         "draws": draws,
         "duration_s": args.duration,
         "engine": engine_name(args.engine),
-        "scenario": scenario_text,
-    })
-    .to_string()
+        "scenario": serde_json::to_value(scenario)?,
+    });
+    Ok(sorted(document).to_string())
 }
 
 /// The sweep's fingerprint: [`fnv1a`] of [`identity_document`], 16 hex digits.
-pub(super) fn fingerprint(args: &SweepArgs, axes: &[Axis], scenario_text: &str) -> String {
-    format!(
-        "{:016x}",
-        fnv1a(identity_document(args, axes, scenario_text).as_bytes())
-    )
+pub(super) fn fingerprint(
+    args: &SweepArgs,
+    axes: &[Axis],
+    scenario: &Scenario,
+) -> Result<String, Failure> {
+    let document = identity_document(args, axes, scenario)
+        .context("the scenario cannot be written out for the sweep's fingerprint")
+        .map_err(runtime)?;
+    Ok(format!("{:016x}", fnv1a(document.as_bytes())))
 }
 
 /// Prints the plan as one JSON object.
@@ -275,8 +301,60 @@ mod tests {
         assert!(parse_axis("a=-1e308..1e308", true).is_err());
     }
 
-    /// The fingerprint hashes the parsed values under names of its own, so that renaming a
-    /// Rust field or variant leaves every sweep's identity alone.
+    /// A scenario, and the same one laid out otherwise: other comments, spacing, key order and
+    /// table style, numbers spelt otherwise, a default written out.
+    const SCENARIO: &str = r#"name = "t"
+[simulation]
+duration_s = 2.0
+control_period_s = 0.001
+[platform]
+initial = { x_m = 0.0, y_m = 2.0, theta_rad = 0.5 }
+path = { kind = "line", origin_m = [0.0, 0.0], heading_rad = 0.25 }
+controller = { v_m_s = 1.0, k2_per_m2 = 0.1, k3_per_s = 1.0 }
+[arm]
+link_lengths_m = [0.65, 0.65]
+gear_ratios = [1.0]
+initial_joints_rad = [0.0, 0.5]
+path = { kind = "circle", center_m = [1.0, 0.6], radius_m = 0.25, direction = "clockwise" }
+controller = { law = "orientation" }
+"#;
+    const RESPELT: &str = r#"# The same scenario.
+name   =   "t"    # its name
+
+[arm]
+gear_ratios = [ 1.0 ]
+link_lengths_m = [0.650, 0.65]
+initial_joints_rad = [0.0, 5e-1]
+mount_m = [0.0, 1.7]   # the default
+[arm.controller]
+law = "orientation"
+[arm.path]
+kind = "circle"
+direction = "clockwise"
+radius_m = 0.25
+center_m = [1.0, 0.6]
+
+[platform.controller]
+k3_per_s = 1.0
+k2_per_m2 = 0.1
+v_m_s = 1.0
+[platform.initial]
+theta_rad = 0.5
+y_m = 2.0
+x_m = 0.0
+[platform.path]
+heading_rad = 0.25
+origin_m = [0.0, 0.0]
+kind = "line"
+
+[simulation]
+control_period_s = 1e-3
+duration_s = 2.00
+"#;
+
+    /// The fingerprint hashes the parsed values under the file's names (and names of its own
+    /// for the flags), so that renaming a Rust field or variant, or editing a comment, leaves
+    /// every sweep's identity alone, and a changed value changes it.
     #[test]
     fn the_fingerprint_hashes_the_values_not_rust_names() {
         use clap::Parser as _;
@@ -306,16 +384,49 @@ mod tests {
             .iter()
             .map(|s| parse_axis(s, true).unwrap())
             .collect();
-        let document = format!(
-            "{{\"axes\":[{{\"key\":\"a\",\"values\":[\"1\",\"2\"]}},{{\"key\":\"b\",\"range\":[0.0,1.0]}}],\
-             \"dnmm\":\"{}\",\"draws\":{{\"count\":3,\"seed\":5}},\"duration_s\":2.0,\
-             \"engine\":\"ideal\",\"scenario\":\"x = 1\\n\"}}",
-            env!("CARGO_PKG_VERSION")
-        );
-        assert_eq!(identity_document(&args, &axes, "x = 1\n"), document);
+        // As the sweep loads its scenario: `--duration` applied, no run's overrides.
+        let base = crate::args::ScenarioArgs {
+            scenario: None,
+            overrides: Vec::new(),
+            duration: args.duration,
+        };
+        let load = |text: &str| base.load_text("t.toml", text).unwrap();
+        let of = |text: &str| fingerprint(&args, &axes, &load(text)).unwrap();
+        let document = identity_document(&args, &axes, &load(SCENARIO)).unwrap();
+        assert_eq!(of(SCENARIO), format!("{:016x}", fnv1a(document.as_bytes())));
+        let mut v: serde_json::Value = serde_json::from_str(&document).unwrap();
+        assert_eq!(v["dnmm"], env!("CARGO_PKG_VERSION"));
         assert_eq!(
-            fingerprint(&args, &axes, "x = 1\n"),
-            format!("{:016x}", fnv1a(document.as_bytes()))
+            v["axes"],
+            serde_json::json!([
+                { "key": "a", "values": ["1", "2"] },
+                { "key": "b", "range": [0.0, 1.0] },
+            ])
+        );
+        assert_eq!(v["draws"], serde_json::json!({ "count": 3, "seed": 5 }));
+        assert_eq!(
+            (&v["duration_s"], &v["engine"]),
+            (&2.0.into(), &"ideal".into())
+        );
+        // The scenario under the file's keys, defaults and all.
+        let scenario = &v["scenario"];
+        assert_eq!(scenario["arm"]["path"]["kind"], "circle");
+        assert_eq!(scenario["arm"]["path"]["direction"], "clockwise");
+        assert_eq!(scenario["arm"]["strategy"]["kind"], "paper");
+        assert_eq!(scenario["arm"]["strategy"]["steer_gain"], 0.5);
+        assert_eq!(scenario["physical"]["solver"]["dt_s"], 1e-3);
+        // Computed once, pinned with the version left out: a change here changes the identity
+        // of every sweep (a key, a default or the document), which its commit must say.
+        v["dnmm"] = "-".into();
+        assert_eq!(
+            format!("{:016x}", fnv1a(v.to_string().as_bytes())),
+            "591f6c563171786b"
+        );
+        assert_eq!(of(SCENARIO), of(RESPELT), "comments and layout");
+        assert_ne!(
+            of(SCENARIO),
+            of(&SCENARIO.replace("radius_m = 0.25", "radius_m = 0.3")),
+            "a value"
         );
     }
 }
