@@ -17,6 +17,7 @@ mod scenario_keys;
 use clap::error::ErrorKind;
 use clap::{CommandFactory, Parser, ValueEnum};
 use dnmm_control::ArmInput;
+use dnmm_physics::arm::ArmJoints;
 use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
 use dnmm_physics::rigs::robot::LINK_LENGTHS_M;
 use rapier3d::prelude::*;
@@ -75,6 +76,10 @@ struct Args {
     /// Rapier's contacts' `warmstart_coefficient`, set after the assembly (an experiment).
     #[arg(long, value_name = "COEFFICIENT")]
     rapier_warmstart_coefficient: Option<f64>,
+    /// Builds the arm as one Rapier multibody (reduced coordinates) instead of impulse joints
+    /// (an experiment; not a scenario value).
+    #[arg(long)]
+    rapier_multibody: bool,
 }
 
 fn main() {
@@ -92,11 +97,23 @@ fn main() {
             )
             .exit()
     };
-    let mut rig = ArmRig::new(spec.arm, LINK_LENGTHS_M.to_vec(), &settings, gravity, &q0)
-        .unwrap_or_else(|e| {
-            eprintln!("arm_open_loop: {e}");
-            std::process::exit(2)
-        });
+    let joints = if args.rapier_multibody {
+        ArmJoints::Multibody
+    } else {
+        ArmJoints::Impulse
+    };
+    let mut rig = ArmRig::with_joints(
+        spec.arm,
+        LINK_LENGTHS_M.to_vec(),
+        &settings,
+        gravity,
+        &q0,
+        joints,
+    )
+    .unwrap_or_else(|e| {
+        eprintln!("arm_open_loop: {e}");
+        std::process::exit(2)
+    });
     // Solver switches for experiments; the assembly ran with the defaults.
     let parameters = &mut rig.world.integration_parameters;
     if let Some(on) = args.rapier_friction_in_bias_pass {
@@ -173,18 +190,14 @@ fn main() {
             // Spin about the body's joint axis (x of an axial shaft's frame, y of a wheel's).
             let rel = |a: &str, parent: &str| {
                 let h = body(a).unwrap();
-                let (_, j) = world
-                    .impulse_joints
-                    .iter()
-                    .find(|(_, j)| j.body2() == h)
-                    .unwrap();
+                let (_, body1, _, data) =
+                    dnmm_physics::joint::all(world).find(|j| j.2 == h).unwrap();
                 let local = if a.ends_with(" sine shaft") {
                     Vector::X
                 } else {
                     Vector::Y
                 };
-                let axis =
-                    world.bodies[j.body1()].rotation() * (j.data.local_frame1.rotation * local);
+                let axis = world.bodies[body1].rotation() * (data.local_frame1.rotation * local);
                 let pw = if parent.is_empty() {
                     Vector::ZERO
                 } else {
@@ -235,6 +248,17 @@ fn main() {
                 .map(|r| format!("{:.0}", r.normal_force_n))
                 .collect();
             println!("  contact forces (N): {}", forces.join(" "));
+            let friction_use: Vec<String> = arm
+                .contact_readings(world)
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{:.2}",
+                        r.traction_n / (arm.spec.friction * r.normal_force_n)
+                    )
+                })
+                .collect();
+            println!("  friction use (traction / μN): {}", friction_use.join(" "));
             let slips: Vec<String> = arm
                 .contact_readings(world)
                 .iter()

@@ -20,6 +20,9 @@ pub fn relative_spin(
 pub struct ContactReading {
     /// Normal force over the last step (N); 0 when not touching.
     pub normal_force_n: f64,
+    /// Friction force over the last step (N): the sum over the patch's points of the
+    /// tangential force; at most μ times `normal_force_n` while the contact sticks.
+    pub traction_n: f64,
     /// Speed of the relative tangential motion at the centre of the contact patch (m/s).
     pub slip_m_s: f64,
     /// Whether the pair touched during the last step.
@@ -53,6 +56,13 @@ pub fn contact_reading(
     };
     let dt = world.integration_parameters.dt;
     let normal_force_n = pair.total_impulse_magnitude() / dt;
+    let traction_n = pair
+        .solver_manifolds()
+        .iter()
+        .flat_map(|m| m.points.iter())
+        .map(|p| p.data.tangent_impulse.norm())
+        .sum::<f64>()
+        / dt;
     // The slip of the contact is the relative motion at the centre of its patch: a wide tyre
     // turning on the spot also scrubs at the patch's edges, a spin about the normal that is
     // not slip of the wheel.
@@ -88,6 +98,7 @@ pub fn contact_reading(
     let v3 = |v: Vector| [v.x, v.y, v.z];
     ContactReading {
         normal_force_n,
+        traction_n,
         slip_m_s,
         touching: true,
         point_m: v3(point / patches.max(1.0)),

@@ -90,6 +90,7 @@ impl PhysicalEngine {
             pose.theta_rad,
         );
         let placement = ArmPlacement {
+            joints: crate::arm::ArmJoints::Impulse,
             base: platform.chassis,
             base_from_k0: robot.mount().chassis_from_k0(spec.platform.wheel_radius_m),
             joints_rad: joints_rad.to_vec(),
@@ -339,7 +340,7 @@ impl PhysicalEngine {
     pub fn actuators(&self) -> Vec<String> {
         let name_of = |h: RigidBodyHandle| self.body_name(h);
         let mut out = Vec::new();
-        for (_, joint) in self.world.impulse_joints.iter() {
+        for (_, body1, body2, data) in crate::joint::all(&self.world) {
             for axis in [
                 JointAxis::AngX,
                 JointAxis::AngY,
@@ -348,15 +349,15 @@ impl PhysicalEngine {
                 JointAxis::LinY,
                 JointAxis::LinZ,
             ] {
-                if let Some(m) = joint.data.motor(axis) {
+                if let Some(m) = data.motor(axis) {
                     // A spring has a position target and stiffness but no velocity target; a
                     // motor drives a velocity.
                     let is_spring = m.stiffness > 0.0 && m.target_vel == 0.0;
                     if !is_spring {
                         out.push(format!(
                             "{} → {} ({axis:?} velocity motor)",
-                            name_of(joint.body1()),
-                            name_of(joint.body2())
+                            name_of(body1),
+                            name_of(body2)
                         ));
                     }
                 }

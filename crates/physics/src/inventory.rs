@@ -160,11 +160,9 @@ impl PhysicalEngine {
                 }
             })
             .collect();
-        let joints = world
-            .impulse_joints
-            .iter()
-            .map(|(_, j)| {
-                let locked = j.data.locked_axes;
+        let joints = crate::joint::all(world)
+            .map(|(_, body1, body2, data)| {
+                let locked = data.locked_axes;
                 let kind = if locked == JointAxesMask::LOCKED_REVOLUTE_AXES {
                     "revolute"
                 } else if locked == JointAxesMask::LOCKED_PRISMATIC_AXES {
@@ -176,11 +174,11 @@ impl PhysicalEngine {
                 };
                 let free = !locked;
                 let solver_rows = locked.bits().count_ones()
-                    + (j.data.motor_axes & free).bits().count_ones()
-                    + (j.data.limit_axes & free).bits().count_ones();
+                    + (data.motor_axes & free).bits().count_ones()
+                    + (data.limit_axes & free).bits().count_ones();
                 JointEntry {
                     kind,
-                    bodies: [self.body_name(j.body1()), self.body_name(j.body2())],
+                    bodies: [self.body_name(body1), self.body_name(body2)],
                     solver_rows,
                 }
             })

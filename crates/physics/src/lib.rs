@@ -12,6 +12,7 @@ pub mod contact;
 pub mod convert;
 pub mod engine;
 pub mod inventory;
+pub mod joint;
 pub mod platform;
 #[cfg(feature = "rigs")]
 pub mod rigs;

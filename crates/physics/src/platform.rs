@@ -11,6 +11,7 @@
 //! units) and roll in any direction.
 
 use crate::contact::{ContactReading, contact_reading};
+use crate::joint::JointHandle;
 use crate::servo::Servo;
 use crate::spring::{PreloadSpring, SpringConstants};
 use crate::world::{mass_properties, moving_body};
@@ -37,7 +38,7 @@ pub struct Platform {
     /// Their colliders.
     pub wheel_colliders: [ColliderHandle; 2],
     /// Their motorized revolute joints (the platform's two actuators).
-    pub wheel_joints: [ImpulseJointHandle; 2],
+    pub wheel_joints: [JointHandle; 2],
     /// Front and rear caster balls.
     pub casters: [RigidBodyHandle; 2],
     /// Their colliders.
@@ -162,21 +163,23 @@ impl Platform {
             let k = spec.wheel_spring_n_m;
             let sprung_kg = (spec.wheel_preload_n / 9.81).max(1.0);
             let damping = 2.0 * SUSPENSION_DAMPING_RATIO * (k * sprung_kg).sqrt();
-            let joint = world.insert_impulse_joint(
-                chassis,
-                wheel,
-                GenericJointBuilder::new(
-                    JointAxesMask::LIN_X
-                        | JointAxesMask::LIN_Z
-                        | JointAxesMask::ANG_Y
-                        | JointAxesMask::ANG_Z,
-                )
-                .local_frame1(Pose::from_parts(local, frame))
-                .local_frame2(Pose::from_parts(Vector::ZERO, frame))
-                .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                .motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s)
-                .motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m)
-                .contacts_enabled(false),
+            let joint = JointHandle::Impulse(
+                world.insert_impulse_joint(
+                    chassis,
+                    wheel,
+                    GenericJointBuilder::new(
+                        JointAxesMask::LIN_X
+                            | JointAxesMask::LIN_Z
+                            | JointAxesMask::ANG_Y
+                            | JointAxesMask::ANG_Z,
+                    )
+                    .local_frame1(Pose::from_parts(local, frame))
+                    .local_frame2(Pose::from_parts(Vector::ZERO, frame))
+                    .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                    .motor_velocity(JointAxis::AngX, 0.0, spec.motor_gain_n_m_s)
+                    .motor_max_force(JointAxis::AngX, spec.motor_max_torque_n_m)
+                    .contacts_enabled(false),
+                ),
             );
             // A motor: as a once-per-step force its damping on the 1.2 kg wheel would have
             // to be taken semi-implicitly, which leaves under half of it.

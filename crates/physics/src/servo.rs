@@ -1,6 +1,7 @@
 //! The four actuators' drives: a PI velocity servo on one axis of a joint, as a real drive
 //! runs it, and the joint-angle encoder it reads.
 
+use crate::joint::JointHandle;
 use rapier3d::prelude::*;
 
 /// A velocity-commanded servo on one axis of a joint: a PI velocity loop, as a real drive runs
@@ -18,7 +19,7 @@ use rapier3d::prelude::*;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Servo {
     /// The driven joint.
-    pub joint: ImpulseJointHandle,
+    pub joint: JointHandle,
     /// Its driven axis (angular).
     pub axis: JointAxis,
     /// Proportional gain K_p (N·m per rad/s).
@@ -39,7 +40,7 @@ impl Servo {
     #[must_use]
     pub fn new(
         world: &PhysicsWorld,
-        joint: ImpulseJointHandle,
+        joint: JointHandle,
         axis: JointAxis,
         gain_n_m_s: f64,
         integral_n_m_rad: f64,
@@ -91,9 +92,8 @@ impl Servo {
             self.setpoint_rad = self.angle_rad + error;
             correction = self.integral_n_m_rad / self.gain_n_m_s * error;
         }
-        if let Some(j) = world.impulse_joints.get_mut(self.joint, true) {
-            j.data
-                .set_motor_velocity(self.axis, self.rate_cmd_rad_s + correction, self.gain_n_m_s);
+        if let Some(data) = self.joint.data_mut(world) {
+            data.set_motor_velocity(self.axis, self.rate_cmd_rad_s + correction, self.gain_n_m_s);
         }
     }
 }
@@ -117,13 +117,11 @@ pub fn step_servos(servos: &mut [Servo], world: &mut PhysicsWorld) {
 /// Relative rotation angle of a joint about one of its angular axes, in (−π, π] (rad): the
 /// twist of frame 2 relative to frame 1 about that axis.
 #[must_use]
-pub fn joint_angle(world: &PhysicsWorld, joint: ImpulseJointHandle, axis: JointAxis) -> f64 {
-    let Some(j) = world.impulse_joints.get(joint) else {
+pub fn joint_angle(world: &PhysicsWorld, joint: JointHandle, axis: JointAxis) -> f64 {
+    let Some((_, f1, f2)) = joint.world_frames(world) else {
         return 0.0;
     };
-    let r1 = *world.bodies[j.body1()].rotation() * j.data.local_frame1.rotation;
-    let r2 = *world.bodies[j.body2()].rotation() * j.data.local_frame2.rotation;
-    let q = r1.inverse() * r2;
+    let q = f1.rotation.inverse() * f2.rotation;
     let c = match axis {
         JointAxis::AngY => q.y,
         JointAxis::AngZ => q.z,

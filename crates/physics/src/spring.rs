@@ -15,6 +15,7 @@
 //! parts meet, so arming it early changes nothing, and a row armed all the time costs as much as
 //! a locked axis.
 
+use crate::joint::JointHandle;
 use rapier3d::prelude::*;
 
 /// A spring on one free linear axis of a joint, with that axis's travel stops.
@@ -25,7 +26,7 @@ pub struct PreloadSpring {
     /// Its force at the mount's rest position (N).
     pub preload_n: f64,
     /// The mount's joint.
-    pub joint: ImpulseJointHandle,
+    pub joint: JointHandle,
     /// The joint's free axis the spring acts along (a linear one).
     pub axis: JointAxis,
     /// Its stiffness, rest position, damping and travel.
@@ -48,7 +49,7 @@ impl PreloadSpring {
     pub fn new(
         name: String,
         preload_n: f64,
-        joint: ImpulseJointHandle,
+        joint: JointHandle,
         axis: JointAxis,
         constants: SpringConstants,
     ) -> Self {
@@ -73,9 +74,8 @@ impl PreloadSpring {
     #[must_use]
     pub fn as_joint_motor(mut self, world: &mut PhysicsWorld) -> Self {
         let c = self.constants;
-        if let Some(j) = world.impulse_joints.get_mut(self.joint, false) {
-            j.data
-                .set_motor_model(self.axis, MotorModel::ForceBased)
+        if let Some(data) = self.joint.data_mut(world) {
+            data.set_motor_model(self.axis, MotorModel::ForceBased)
                 .set_motor_position(self.axis, c.rest_m, c.stiffness_n_m, c.damping_n_s_m);
         }
         self.law = SpringLaw::JointMotor;
@@ -130,12 +130,9 @@ pub enum SpringLaw {
 /// A joint's two bodies and its two frames in the world.
 fn joint_frames(
     world: &PhysicsWorld,
-    joint: ImpulseJointHandle,
+    joint: JointHandle,
 ) -> Option<([RigidBodyHandle; 2], Pose, Pose)> {
-    let j = world.impulse_joints.get(joint)?;
-    let f1 = *world.bodies[j.body1()].position() * j.data.local_frame1;
-    let f2 = *world.bodies[j.body2()].position() * j.data.local_frame2;
-    Some(([j.body1(), j.body2()], f1, f2))
+    joint.world_frames(world)
 }
 
 fn axis_component(v: Vector, axis: JointAxis) -> f64 {
@@ -161,8 +158,8 @@ fn unit(axis: JointAxis) -> Vector {
 pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
     let h = world.integration_parameters.dt;
     for spring in groups.iter().flat_map(|g| g.iter()) {
-        if let Some(j) = world.impulse_joints.get(spring.joint) {
-            for b in [j.body1(), j.body2()] {
+        if let Some(bodies) = spring.joint.bodies(world) {
+            for b in bodies {
                 // Rapier keeps the torque of a force applied off the centre apart.
                 world.bodies[b].reset_forces(false);
                 world.bodies[b].reset_torques(false);
@@ -208,13 +205,13 @@ pub fn apply(world: &mut PhysicsWorld, groups: &mut [&mut [PreloadSpring]]) {
         };
         if armed_next != spring.stops_armed {
             spring.stops_armed = armed_next;
-            if let Some(j) = world.impulse_joints.get_mut(spring.joint, true) {
+            if let Some(data) = spring.joint.data_mut(world) {
                 if armed_next {
-                    j.data.set_limits(spring.axis, [-travel, travel]);
+                    data.set_limits(spring.axis, [-travel, travel]);
                 } else {
-                    j.data.limit_axes.remove(spring.axis.into());
+                    data.limit_axes.remove(spring.axis.into());
                     // No stale impulse to warm-start the row when it is armed again.
-                    j.data.limits[spring.axis as usize].impulse = 0.0;
+                    data.limits[spring.axis as usize].impulse = 0.0;
                 }
             }
         }

@@ -124,7 +124,7 @@ impl PhysicalEngine {
         let mut turning_bodies = HashSet::from([link1]);
         let mut frontier = vec![link1];
         while let Some(b) = frontier.pop() {
-            for (b1, b2, ..) in world.impulse_joints.attached_joints(b) {
+            for (_, b1, b2, _) in crate::joint::all(world).filter(|j| j.1 == b || j.2 == b) {
                 let other = if b1 == b { b2 } else { b1 };
                 if other != chassis && turning_bodies.insert(other) {
                     frontier.push(other);
@@ -132,11 +132,13 @@ impl PhysicalEngine {
             }
         }
         // Joint 1's frame on the chassis: its origin on the axis, its x axis the axis.
-        let joint1 = world.impulse_joints.get(*self.arm.joints.first()?)?;
-        let frame = if joint1.body1() == chassis {
-            joint1.data.local_frame1
+        let joint1 = *self.arm.joints.first()?;
+        let [body1, _] = joint1.bodies(world)?;
+        let data = joint1.data(world)?;
+        let frame = if body1 == chassis {
+            data.local_frame1
         } else {
-            joint1.data.local_frame2
+            data.local_frame2
         };
         let pivot_m = from_rapier(frame.translation);
         let axis = Unit::new_normalize(from_rapier(frame.rotation * Vector::X));

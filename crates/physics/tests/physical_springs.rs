@@ -9,6 +9,7 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use dnmm_mechanism::{Guard, PhysicalSpec, SolverSettings};
+use dnmm_physics::joint::JointHandle;
 use dnmm_physics::rigs::robot::robot_at_rest;
 use dnmm_physics::spring::{self, PreloadSpring, SpringConstants};
 use dnmm_physics::world::{moving_body, new_world, sphere_mass};
@@ -40,7 +41,7 @@ fn stand(rest_m: Real, travel_m: Real) -> (PhysicsWorld, PreloadSpring, RigidBod
     let spring = PreloadSpring::new(
         "test spring".into(),
         0.0,
-        joint,
+        JointHandle::Impulse(joint),
         JointAxis::LinX,
         SpringConstants {
             stiffness_n_m: k,
@@ -114,7 +115,7 @@ fn a_spring_between_two_free_bodies_leaves_their_momentum_alone() {
     let mut spring = PreloadSpring::new(
         "test spring".into(),
         0.0,
-        joint,
+        JointHandle::Impulse(joint),
         JointAxis::LinX,
         SpringConstants {
             stiffness_n_m: 2000.0,

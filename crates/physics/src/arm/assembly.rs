@@ -8,6 +8,7 @@ use super::builder::{Builder, INPUT_SPIN_AXIS};
 use super::gears::{ArmChain, GearTrain};
 use super::{Arm, PreloadSpring};
 use crate::convert::{from_rapier_pose, to_rapier, to_rapier_pose};
+use crate::joint::JointHandle;
 use crate::platform::arm_structure_groups;
 use crate::servo::Servo;
 use dnmm_control::world_from_links;
@@ -24,6 +25,21 @@ pub struct ArmPlacement {
     pub base_from_k0: Isometry3<f64>,
     /// Initial joint angles (rad).
     pub joints_rad: Vec<f64>,
+    /// How the arm's joints are simulated.
+    pub joints: ArmJoints,
+}
+
+/// The formulation of the arm's joints in Rapier.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ArmJoints {
+    /// Impulse joints: constraints between free bodies, solved with the contacts (the
+    /// default: the one every target is measured with).
+    #[default]
+    Impulse,
+    /// One multibody from the base (reduced coordinates). An experiment: on the arm stand its
+    /// gears slip during a steering move by an amount that changes with the substeps, and
+    /// each substep costs more (see docs/physical-robot.md, *Accuracy against cost*).
+    Multibody,
 }
 
 /// Where revolute joint i sits on its parent (the base for joint 1, link i − 1 after it).
@@ -80,7 +96,7 @@ impl Builder<'_> {
         index: usize,
         site: &JointSite,
         link: RigidBodyHandle,
-    ) -> ImpulseJointHandle {
+    ) -> JointHandle {
         let axis_in_link = Vector3::z();
         let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
             .local_frame1(to_rapier_pose(&Isometry3::from_parts(
@@ -121,7 +137,7 @@ impl Arm {
             link_lengths_m,
             &placement.joints_rad,
         );
-        let mut b = Builder::new(world, spec.clone());
+        let mut b = Builder::new(world, spec.clone(), placement.joints);
         let mut links = Vec::with_capacity(n);
         let mut joints = Vec::with_capacity(n);
         for (i, part) in parts.links.iter().enumerate() {
@@ -161,6 +177,17 @@ impl Arm {
             train
                 .first_input
                 .unwrap_or((placement.base, placement.base, joints[0]));
+        if b.multibody {
+            // Rapier damps every free angular coordinate of a multibody by default.
+            let handles: Vec<_> = crate::joint::all(b.world).map(|j| j.0).collect();
+            for h in handles {
+                if let JointHandle::Multibody(h) = h
+                    && let Some((mb, _)) = b.world.multibody_joints.get_mut(h)
+                {
+                    mb.damping_mut().fill(0.0);
+                }
+            }
+        }
         let Builder {
             world,
             bodies,

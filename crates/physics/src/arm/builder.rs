@@ -2,9 +2,10 @@
 //! collider, a joint, a sprung mount, a wheel on a cylindrical joint, an axial shaft), each
 //! inserting into the world in a fixed order. Rapier's results depend on that order.
 
-use super::{MechanismContact, NamedBody, PreloadSpring};
+use super::{ArmJoints, MechanismContact, NamedBody, PreloadSpring};
 use crate::convert::to_rapier;
 use crate::convert::to_rapier_pose;
+use crate::joint::JointHandle;
 use crate::spring::SpringConstants;
 use crate::world::{mass_properties, moving_body};
 use dnmm_mechanism::ArmSpec;
@@ -36,11 +37,13 @@ pub(super) struct Builder<'w> {
     pub(super) springs: Vec<PreloadSpring>,
     pub(super) structure: Vec<(String, ColliderHandle)>,
     next_group: u32,
+    /// Joints as one multibody (reduced coordinates) instead of impulse joints.
+    pub(super) multibody: bool,
 }
 
 impl<'w> Builder<'w> {
-    /// An empty builder for the arm `spec` in `world`.
-    pub(super) fn new(world: &'w mut PhysicsWorld, spec: ArmSpec) -> Self {
+    /// An empty builder for the arm `spec` in `world`, its joints in the `joints` formulation.
+    pub(super) fn new(world: &'w mut PhysicsWorld, spec: ArmSpec, joints: ArmJoints) -> Self {
         Self {
             world,
             spec,
@@ -49,21 +52,35 @@ impl<'w> Builder<'w> {
             springs: Vec::new(),
             structure: Vec::new(),
             next_group: 0,
+            multibody: joints == ArmJoints::Multibody,
         }
     }
 }
 
 impl Builder<'_> {
-    /// Inserts a joint of the mechanism. Impulse joints: as one multibody from link 1 down
-    /// (reduced coordinates, 24 of them) the arm cost four times as much per step, most of it
-    /// in the dense mass matrix Rapier rebuilds every substep, and its gears slipped.
+    /// Inserts a joint of the mechanism, as an impulse joint or as a coordinate of the arm's
+    /// multibody (see [`ArmJoints`]).
     pub(super) fn joint(
         &mut self,
         parent: RigidBodyHandle,
         child: RigidBodyHandle,
         joint: impl Into<GenericJoint>,
-    ) -> ImpulseJointHandle {
-        self.world.insert_impulse_joint(parent, child, joint)
+    ) -> JointHandle {
+        if self.multibody {
+            let mut joint: GenericJoint = joint.into();
+            // A multibody joint starts at coordinate 0, which puts the child where its frame
+            // meets the parent's: that is the assembled pose.
+            let f1 = *self.world.bodies[parent].position() * joint.local_frame1;
+            let f2 = *self.world.bodies[child].position() * joint.local_frame2;
+            joint.local_frame1 *= f1.inverse() * f2;
+            // The arm is a tree from its base, so Rapier accepts every joint; one that closed a
+            // loop would stay an impulse joint.
+            if let Some(h) = self.world.insert_multibody_joint(parent, child, joint) {
+                return JointHandle::Multibody(h);
+            }
+            return JointHandle::Impulse(self.world.insert_impulse_joint(parent, child, joint));
+        }
+        JointHandle::Impulse(self.world.insert_impulse_joint(parent, child, joint))
     }
 
     /// A fresh collision group for one contact pair (bits 5..32; 1 and 2 are the ground's and
@@ -203,7 +220,7 @@ impl Builder<'_> {
         center_link: Vector3<f64>,
         axis_link: Vector3<f64>,
         spring: (Vector3<f64>, f64),
-    ) -> (RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle) {
+    ) -> (RigidBodyHandle, RigidBodyHandle, JointHandle) {
         let spin = axis_link.normalize();
         let along = spring.0.normalize();
         // The travel must be normal to the spin axis; push harder along it so the component
@@ -235,7 +252,7 @@ impl Builder<'_> {
         basis: UnitQuaternion<f64>,
         locked: JointAxesMask,
         (force_n, travel_m): (f64, f64),
-    ) -> (RigidBodyHandle, ImpulseJointHandle) {
+    ) -> (RigidBodyHandle, JointHandle) {
         let pose = world_from_link * Translation3::from(center_link);
         let body = self.body(part, &pose);
         let spring = self.spring_joint(

@@ -7,6 +7,7 @@
 use super::MechanismContact;
 use super::builder::{Builder, INPUT_SPIN_AXIS};
 use crate::convert::to_rapier;
+use crate::joint::JointHandle;
 use dnmm_mechanism::{GearBodies, GearLayout};
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use rapier3d::prelude::*;
@@ -37,7 +38,7 @@ pub(super) struct GearTrain {
     /// Ball bodies of gears 1..i.
     pub(super) balls: Vec<RigidBodyHandle>,
     /// The first input wheel: (mount, wheel, joint), the u2 actuator.
-    pub(super) first_input: Option<(RigidBodyHandle, RigidBodyHandle, ImpulseJointHandle)>,
+    pub(super) first_input: Option<(RigidBodyHandle, RigidBodyHandle, JointHandle)>,
     /// The far wheel of the last cosine shaft: the next gear's input wheel.
     upstream_input: Option<ColliderHandle>,
 }
@@ -204,9 +205,8 @@ impl Builder<'_> {
         );
         let (gain_n_m_s, max_torque_n_m) =
             (self.spec.motor_gain_n_m_s, self.spec.motor_max_torque_n_m);
-        if let Some(j) = self.world.impulse_joints.get_mut(joint, false) {
-            j.data
-                .set_motor_model(INPUT_SPIN_AXIS, MotorModel::ForceBased)
+        if let Some(data) = joint.data_mut(self.world) {
+            data.set_motor_model(INPUT_SPIN_AXIS, MotorModel::ForceBased)
                 .set_motor_velocity(INPUT_SPIN_AXIS, 0.0, gain_n_m_s)
                 .set_motor_max_force(INPUT_SPIN_AXIS, max_torque_n_m);
         }

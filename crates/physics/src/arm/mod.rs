@@ -35,10 +35,11 @@ mod assembly;
 mod builder;
 mod gears;
 
-pub use assembly::ArmPlacement;
+pub use assembly::{ArmJoints, ArmPlacement};
 
 use crate::contact::{ContactReading, contact_reading};
 use crate::convert::from_rapier_rotation;
+use crate::joint::JointHandle;
 use crate::servo::Servo;
 use dnmm_mechanism::ArmSpec;
 use nalgebra::{Isometry3, Vector3};
@@ -74,9 +75,9 @@ pub struct Arm {
     /// Link bodies 1..n.
     pub links: Vec<RigidBodyHandle>,
     /// Revolute joints 1..n (joint 1 is the u1 actuator).
-    pub joints: Vec<ImpulseJointHandle>,
+    pub joints: Vec<JointHandle>,
     /// The u2 actuator: the first input wheel's revolute joint.
-    pub input_joint: ImpulseJointHandle,
+    pub input_joint: JointHandle,
     /// The first input wheel.
     pub input_wheel: RigidBodyHandle,
     /// Its mount.

@@ -4,7 +4,7 @@
 //! integrates (3)–(4) by RK4 with the gear ratios the physical geometry gives.
 
 use crate::PhysicsError;
-use crate::arm::{Arm, ArmPlacement};
+use crate::arm::{Arm, ArmJoints, ArmPlacement};
 use crate::engine::ASSEMBLY_STEPS;
 use crate::world::new_world;
 use dnmm_control::{ArmGeometry, ArmInput, ArmMount};
@@ -60,6 +60,28 @@ impl ArmRig {
         gravity_m_s2: f64,
         q0_rad: &[f64],
     ) -> Result<Self, PhysicsError> {
+        Self::with_joints(
+            spec,
+            link_lengths_m,
+            settings,
+            gravity_m_s2,
+            q0_rad,
+            ArmJoints::Impulse,
+        )
+    }
+
+    /// As [`ArmRig::new`], with the arm's joints in the `joints` formulation.
+    ///
+    /// # Errors
+    /// As [`ArmRig::new`].
+    pub fn with_joints(
+        spec: ArmSpec,
+        link_lengths_m: Vec<f64>,
+        settings: &SolverSettings,
+        gravity_m_s2: f64,
+        q0_rad: &[f64],
+        joints: ArmJoints,
+    ) -> Result<Self, PhysicsError> {
         let mount = ArmMount {
             forward_m: 0.0,
             height_m: 0.0,
@@ -95,6 +117,7 @@ impl ArmRig {
                 base,
                 base_from_k0,
                 joints_rad: q0_rad.to_vec(),
+                joints,
             },
         );
         arm.assemble(&mut world, ASSEMBLY_STEPS, &mut []);
