@@ -1,14 +1,16 @@
 //! The physical robot's description: platform, arm mechanism, gears, solver settings and
 //! divergence guard, as a scenario's `[physical]` section writes them; the domain of every
 //! field; the named materials and the parts built of them (masses, inertias, counterweights);
-//! and the layout computed from a valid description (frames, part centres, rolling
-//! radii, contact points, preloads and the gear ratios a_i).
+//! the layout computed from a valid description (frames, part centres, rolling
+//! radii, contact points, preloads and the gear ratios a_i); and the inverse design of the
+//! input wheels that realize requested gear ratios ([`design`]).
 //!
 //! Pure f64 math, no physics engine and no I/O: the scenario embeds these types (with the
 //! `serde` feature), the physical engine assembles its bodies from a [`Robot`], and the
 //! controllers take the gear ratios from [`Robot::gear_ratios`]. Not here: Rapier, control laws,
 //! file names (the scenario adds them to errors).
 
+pub mod design;
 mod error;
 mod layout;
 pub mod mass;
