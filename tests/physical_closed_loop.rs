@@ -33,76 +33,9 @@
 mod common;
 
 use common::finite::{cell, finite, max_abs, min, positive};
-use common::{dnmm, stderr};
+use common::rows::{Rows, check_contact_pressures, run};
 use dnmm_engine::ArmTask;
-use dnmm_physics::engine::column_stem;
 use dnmm_scenario::Engines;
-
-/// Rows of one engine: column name → values (an empty or unparsable cell is NaN).
-struct Rows {
-    /// The scenario and the engine, for messages.
-    label: String,
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Rows {
-    /// Every value of the column, each finite (else the check that reads it fails).
-    fn col(&self, name: &str) -> Vec<f64> {
-        let i = self.header.iter().position(|h| h == name).unwrap();
-        let values: Vec<f64> = self.rows.iter().map(|r| r[i]).collect();
-        finite(&format!("{} {name}", self.label), &values)
-            .unwrap()
-            .to_vec()
-    }
-    fn last(&self, name: &str) -> f64 {
-        *self.col(name).last().unwrap()
-    }
-}
-
-fn run(scenario: &str) -> (Rows, Rows) {
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("run.csv");
-    let out = dnmm(&[
-        "run",
-        "--scenario",
-        scenario,
-        "--engine",
-        "both",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(out.status.success(), "{scenario}: {}", stderr(&out));
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let mut by_engine = [Vec::new(), Vec::new()];
-    for l in lines {
-        let mut fields = l.split(',');
-        let engine = fields.next().unwrap();
-        let values: Vec<f64> = std::iter::once(f64::NAN).chain(fields.map(cell)).collect();
-        by_engine[usize::from(engine == "physical")].push(values);
-    }
-    let [ideal, physical] = by_engine;
-    (
-        Rows {
-            label: format!("{scenario} ideal"),
-            header: header.clone(),
-            rows: ideal,
-        },
-        Rows {
-            label: format!("{scenario} physical"),
-            header,
-            rows: physical,
-        },
-    )
-}
 
 /// Every tick on both engines, inside the same bounds, and the ideal engine on target.
 fn check_bounds_and_ideal(scenario: &str, ideal: &Rows, physical: &Rows) {
@@ -253,59 +186,6 @@ fn check_physical_targets(scenario: &str, ideal: &Rows, physical: &Rows) {
             "{scenario}: ṡ over the last 10 s = {rate}, asked {task:?}"
         );
     }
-}
-
-/// The peak Hertz pressure of every arm contact over the run, against its material's limit.
-fn check_contact_pressures(scenario: &str, physical: &Rows) {
-    let out = dnmm(&["inspect", "--json", "--scenario", scenario]);
-    assert!(out.status.success(), "{scenario}: {}", stderr(&out));
-    let inventory: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let mut checked = 0;
-    for c in inventory["contacts"].as_array().unwrap() {
-        // The contacts with the floor have no Hertz pressure.
-        let (Some(rest_pa), Some(limit_pa)) = (
-            c["hertz_pressure_pa"].as_f64(),
-            c["material_limit_pa"].as_f64(),
-        ) else {
-            continue;
-        };
-        let column = format!("{}_force", column_stem(c["name"].as_str().unwrap()));
-        let what = |q: &str| format!("{scenario}: {column} {q}");
-        let rest_pa = positive(&what("pressure at rest"), rest_pa).unwrap();
-        let limit_pa = positive(&what("material limit"), limit_pa).unwrap();
-        let rest_n = positive(
-            &what("force at rest"),
-            c["normal_force_n"].as_f64().unwrap_or(f64::NAN),
-        )
-        .unwrap();
-        let peak_n = positive(
-            &what("peak force"),
-            max_abs(&column, &physical.col(&column)).unwrap(),
-        )
-        .unwrap();
-        let peak_pa = positive(&what("peak pressure"), rest_pa * (peak_n / rest_n).cbrt()).unwrap();
-        // The run starts at the rest the inventory reports: a peak below it is a column that
-        // does not read the contact.
-        assert!(
-            peak_n >= 0.99 * rest_n,
-            "{scenario}: {column} peaks at {peak_n} N, below its {rest_n} N at rest"
-        );
-        eprintln!(
-            "{scenario}, physical: {column} peak {peak_n:.0} N (at rest {rest_n:.0} N): {:.2} GPa, limit {:.1} GPa ({:.0} % of it)",
-            peak_pa / 1e9,
-            limit_pa / 1e9,
-            100.0 * peak_pa / limit_pa
-        );
-        assert!(
-            peak_pa < limit_pa,
-            "{scenario}: {column} at {peak_n} N presses {peak_pa} Pa, over the limit {limit_pa} Pa"
-        );
-        checked += 1;
-    }
-    assert!(
-        checked >= 9,
-        "{scenario}: only {checked} contacts with a limit"
-    );
 }
 
 /// Amplitude spectrum over 1–100 Hz of `x`, one sample per millisecond: each bin's sinusoid
@@ -459,19 +339,19 @@ fn the_mode_spectrum_reads_a_line_at_its_amplitude() {
 
 #[test]
 fn with_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_meets_the_targets() {
-    let (ideal, physical) = run("bounded-orientation");
+    let (ideal, physical) = run("bounded-orientation", &[]);
     check_bounds_and_ideal("bounded-orientation", &ideal, &physical);
     check_physical_targets("bounded-orientation", &ideal, &physical);
-    check_contact_pressures("bounded-orientation", &physical);
+    check_contact_pressures("bounded-orientation", &[], &physical);
     check_modes("bounded-orientation", &ideal, &physical);
 }
 
 #[test]
 fn without_orientation_both_engines_run_within_the_bounds_and_the_physical_robot_meets_the_targets()
 {
-    let (ideal, physical) = run("bounded-no-orientation");
+    let (ideal, physical) = run("bounded-no-orientation", &[]);
     check_bounds_and_ideal("bounded-no-orientation", &ideal, &physical);
     check_physical_targets("bounded-no-orientation", &ideal, &physical);
-    check_contact_pressures("bounded-no-orientation", &physical);
+    check_contact_pressures("bounded-no-orientation", &[], &physical);
     check_modes("bounded-no-orientation", &ideal, &physical);
 }

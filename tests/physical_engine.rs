@@ -3,7 +3,10 @@
 //! every spring a constant target), bit-identical reruns, the inventory a user can inspect,
 //! the divergence guard keeping what was written, a collision of the arm with the chassis or the
 //! ground stopping the run with the parts named, bad `[physical]` values rejected with
-//! the file, field and value, and a warning when gravity is too weak for the wheels to grip.
+//! the file, field and value, a warning when gravity is too weak for the wheels to grip, and
+//! listed gear ratios as the robot's own: its input wheels designed for them, a request no
+//! ball-gear arm realizes refused with the range it does, given wheels that contradict the
+//! list refused naming both.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
@@ -315,26 +318,81 @@ fn run_alone_drives_both_engines_like_dnmm_alone() {
 }
 
 #[test]
-fn gear_ratios_are_an_explicit_choice_never_overwritten_silently() {
-    // The paper scenario lists the paper's ratios: on the physical robot the geometry's are
-    // used, and the warning says so with both values.
+fn listed_gear_ratios_are_the_robot_s_on_every_engine() {
+    // The paper scenario lists a = (1, 2): the physical gears are designed for them, so
+    // nothing is left to warn about, and inspect shows the request, the realized ratios and
+    // the input wheels chosen.
     let out = dnmm(&["check"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let err = stderr(&out);
+    assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
+    let out = dnmm(&["inspect"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
-        err.contains("arm.gear_ratios = [1.0, 2.0] differs from the physical robot's geometry"),
-        "{err}"
+        text.contains("requested [1.0, 2.0] (arm.gear_ratios)"),
+        "{text}"
     );
-    // The bounded scenarios say "geometry": no warning.
-    let out = dnmm(&["check", "--scenario", "bounded-orientation"]);
+    assert!(text.contains("designed for the requested ratios"), "{text}");
+    // The bounded scenarios say "geometry": the radii as [physical] gives them.
+    let out = dnmm(&["inspect", "--scenario", "bounded-orientation"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(!stderr(&out).contains("gear_ratios"), "{}", stderr(&out));
-    // An ideal run keeps the listed ratios, with nothing to warn about.
-    let out = dnmm(&["run", "--engine", "ideal", "--duration", "0.01", "--quiet"]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    assert!(!stderr(&out).contains("gear_ratios"), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(text.contains("arm.gear_ratios = \"geometry\""), "{text}");
     // A word other than "geometry" is refused with the field named.
     let out = dnmm(&["check", "--set", "arm.gear_ratios=\"fitted\""]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("gear_ratios"), "{}", stderr(&out));
+}
+
+#[test]
+fn gear_ratios_no_ball_gear_arm_realizes_are_refused_with_the_range_it_does() {
+    for (set, field) in [
+        ("arm.gear_ratios=[100.0, 2.0]", "arm.gear_ratios[0]"),
+        ("arm.gear_ratios=[1.0, 0.5]", "arm.gear_ratios[1]"),
+    ] {
+        let out = dnmm(&["check", "--set", set]);
+        assert_eq!(out.status.code(), Some(2), "{set}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(err.contains(field) && err.contains("realizes a_"), "{err}");
+        assert!(err.contains("<built-in paper-orientation>"), "{err}");
+    }
+    // On the ideal engine alone they run as listed, with a warning that says why the
+    // physical one would not.
+    let out = dnmm(&[
+        "run",
+        "--engine",
+        "ideal",
+        "--duration",
+        "0.01",
+        "--quiet",
+        "--set",
+        "arm.gear_ratios=[100.0, 2.0]",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("warning: arm.gear_ratios = [100.0, 2.0]"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn input_wheels_given_with_ratios_they_do_not_realize_are_an_error_naming_both() {
+    let out = dnmm(&["check", "--set", "physical.arm.input_radii_m=[0.01, 0.02]"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("physical.arm.input_radii_m") && err.contains("arm.gear_ratios = [1.0, 2.0]"),
+        "{err}"
+    );
+    assert!(err.contains("0.3207923379"), "{err}");
+    // The wheels the design chose realize the list: given back explicitly, they are accepted.
+    let out = dnmm(&[
+        "check",
+        "--set",
+        "arm.gear_ratios=[0.32079233792922185, 0.6415846758584443]",
+        "--set",
+        "physical.arm.input_radii_m=[0.01, 0.02]",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
 }

@@ -1,10 +1,12 @@
 //! Helpers shared by the tests that drive the `dnmm` binary, the bounded strategy's
-//! acceptance judge (`strategy`), and the gate every judge reads measured values through
-//! (`finite`: a NaN or a missing value fails).
+//! acceptance judge (`strategy`), a run's CSV read back per engine with the contact-pressure
+//! check (`rows`), and the gate every judge reads measured values through (`finite`: a NaN or a
+//! missing value fails).
 
 #![allow(dead_code, clippy::expect_used)]
 
 pub mod finite;
+pub mod rows;
 pub mod strategy;
 
 use std::net::TcpListener;

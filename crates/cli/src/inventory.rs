@@ -3,7 +3,7 @@
 use crate::args::ScenarioArgs;
 use crate::exit::Failure;
 use dnmm_physics::inventory::Inventory;
-use dnmm_scenario::Engines;
+use dnmm_scenario::{Engines, GearRatios};
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
@@ -18,11 +18,31 @@ pub fn inspect(args: &ScenarioArgs, json: bool) -> Result<ExitCode, Failure> {
             "the scenario has no physical robot"
         )));
     };
-    print!("{}", format(&engine.inventory(), json));
+    let built = session.built();
+    let design = GearDesign {
+        requested: match &session.scenario().arm.gear_ratios {
+            GearRatios::Listed(v) => Some(v.clone()),
+            GearRatios::From(_) => None,
+        },
+        input_radii_m: built.robot.input_radii_m().to_vec(),
+        designed: matches!(session.scenario().arm.gear_ratios, GearRatios::Listed(_))
+            && session.scenario().physical.arm.input_radii_m.is_empty(),
+    };
+    print!("{}", format(&engine.inventory(), &design, json));
     Ok(ExitCode::SUCCESS)
 }
 
-fn format(inv: &Inventory, json: bool) -> String {
+/// Where the gears' ratios come from: the scenario's request and the input wheels chosen.
+struct GearDesign {
+    /// `arm.gear_ratios` as listed; `None` for `"geometry"`.
+    requested: Option<Vec<f64>>,
+    /// The input wheels' radii of gears 1..n−1 (m).
+    input_radii_m: Vec<f64>,
+    /// Whether they were designed for the request (`physical.arm.input_radii_m` left out).
+    designed: bool,
+}
+
+fn format(inv: &Inventory, design: &GearDesign, json: bool) -> String {
     if json {
         let doc = serde_json::json!({
             "bodies": inv.bodies.iter().map(|b| serde_json::json!({
@@ -63,6 +83,9 @@ fn format(inv: &Inventory, json: bool) -> String {
             "actuators": inv.actuators,
             "springs": inv.springs.iter().map(|s| serde_json::json!({ "name": s.name, "preload_n": s.preload_n, "stiffness_n_m": s.stiffness_n_m })).collect::<Vec<_>>(),
             "gear_ratios": inv.gear_ratios,
+            "requested_gear_ratios": design.requested,
+            "input_radii_m": design.input_radii_m,
+            "input_radii_designed": design.designed,
             "delta_rad": inv.delta_rad,
             "speed_cap_m_s": inv.speed_cap_m_s,
             "spin_capped_bodies": inv.spin_capped_bodies,
@@ -113,10 +136,32 @@ fn format(inv: &Inventory, json: bool) -> String {
             sp.name, sp.preload_n, sp.stiffness_n_m
         );
     }
+    match &design.requested {
+        Some(v) => {
+            let _ = writeln!(
+                s,
+                "gear ratios a_2..a_n: requested {v:?} (arm.gear_ratios), realized by the \
+                 geometry {:?}",
+                inv.gear_ratios
+            );
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "gear ratios a_2..a_n from the geometry (arm.gear_ratios = \"geometry\"): {:?}",
+                inv.gear_ratios
+            );
+        }
+    }
+    let how = if design.designed {
+        "designed for the requested ratios"
+    } else {
+        "as physical.arm.input_radii_m gives them, or its defaults"
+    };
     let _ = writeln!(
         s,
-        "gear ratios a_2..a_n from the geometry: {:?}",
-        inv.gear_ratios
+        "input wheel radii of gears 1..n-1 (m): {:?}, {how}",
+        design.input_radii_m
     );
     let _ = writeln!(
         s,

@@ -20,7 +20,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         && let Some(p) = session.physical()
     {
         println!(
-            "gear ratios from the physical geometry (used by both engines): {:?}",
+            "gear ratios (every engine's controller): {:?}; the physical gears realize {:?}",
+            session.built().gear_ratios,
             p.gear_ratios()
         );
     }

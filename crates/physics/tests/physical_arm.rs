@@ -7,12 +7,14 @@
 //! counterweights put the weight beyond joints 2 and 3 on their axes; joint 1's servo holds
 //! the rest). A second test measures every rolling stage's ratio in the arm itself, with joint 1
 //! held at 0.3, 0.6 and 1.0 rad and gear 1's input turning steadily either way, against the
-//! layout's: within 0.5 %. Each part's spin is what it turned through, from its poses.
+//! layout's: within 0.5 %, for the default gears and for the gears designed for the built-in
+//! scenarios' listed ratios. Each part's spin is what it turned through, from its poses.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use dnmm_mechanism::ArmSpec;
 use dnmm_mechanism::SolverSettings;
+use dnmm_mechanism::design::input_radii_for_ratios;
+use dnmm_mechanism::{ArmLayout, ArmSpec};
 use dnmm_physics::rigs::arm::{ArmRig, sine_inputs};
 
 fn rms_deg(gravity_m_s2: f64) -> Vec<f64> {
@@ -44,16 +46,17 @@ fn with_gravity_every_joint_follows_the_ideal_arm_within_the_stated_figure() {
     assert!(rms.iter().all(|r| *r < 1.0), "{rms:?}");
 }
 
-#[test]
-fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
+/// Every rolling stage of the arm of `spec` on `links_m`, against the layout's ratios, gear 1's
+/// input at `u2_rad_s` either way.
+fn check_stages(label: &str, spec: &ArmSpec, links_m: &[f64], u2_rad_s: f64) {
     // Joint 1 held at three angles (sin θ1 = 0.30, 0.56 and 0.84: gear 1's sine wheel from slow
-    // to nearly its fastest), gear 1's input at 1 rad/s either way.
+    // to nearly its fastest).
     let mut worst = 0.0_f64;
     for q1 in [0.3, 0.6, 1.0] {
-        for u2 in [1.0, -1.0] {
+        for u2 in [u2_rad_s, -u2_rad_s] {
             let mut rig = ArmRig::new(
-                ArmSpec::default(),
-                vec![0.65, 0.65, 0.2],
+                spec.clone(),
+                links_m.to_vec(),
                 &SolverSettings::default(),
                 9.81,
                 &[q1, 0.7, -1.0],
@@ -63,7 +66,7 @@ fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
             assert_eq!(stages.len(), 7);
             for s in &stages {
                 eprintln!(
-                    "θ1 = {q1}, u2 = {u2:+}: {}: measured {:.5}, geometry {:.5} ({:+.2} %)",
+                    "{label}, θ1 = {q1}, u2 = {u2:+}: {}: measured {:.5}, geometry {:.5} ({:+.2} %)",
                     s.name,
                     s.measured,
                     s.design,
@@ -78,6 +81,43 @@ fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
             }
         }
     }
-    eprintln!("worst stage error {:.2} %", 100.0 * worst);
-    assert!(worst < 5e-3, "a stage off by more than 0.5 %");
+    eprintln!("{label}: worst stage error {:.2} %", 100.0 * worst);
+    assert!(worst < 5e-3, "{label}: a stage off by more than 0.5 %");
+}
+
+#[test]
+fn every_rolling_stage_of_the_arm_turns_at_its_geometric_ratio() {
+    check_stages(
+        "default gears",
+        &ArmSpec::default(),
+        &[0.65, 0.65, 0.2],
+        1.0,
+    );
+}
+
+#[test]
+fn the_gears_designed_for_the_built_in_scenarios_roll_at_their_ratios() {
+    // The paper scenarios list a = (1, 2) on links (0.65, 0.65, 0.2) m and a = (1, 1) on three
+    // 0.5 m links: their input wheels are designed for those ratios. Each is driven so that its
+    // joints, and so every part past gear 1's input wheel, turn as fast as the default gears' do
+    // at 1 rad/s: the stages' error grows with their parts' speed (see docs/physical-robot.md,
+    // *Limits to know*), and a test at three times the speed would measure that, not the design.
+    for (ratios, links) in [
+        ([1.0, 2.0], [0.65, 0.65, 0.2]),
+        ([1.0, 1.0], [0.5, 0.5, 0.5]),
+    ] {
+        let default = ArmSpec::default();
+        let default_a2 =
+            ArmLayout::new(&default, &links, &default.input_radii_for(2)).gears[0].gear_ratio;
+        let spec = ArmSpec {
+            input_radii_m: input_radii_for_ratios(&default, &links, &ratios).unwrap(),
+            ..ArmSpec::default()
+        };
+        check_stages(
+            &format!("gears for a = {ratios:?}"),
+            &spec,
+            &links,
+            default_a2 / ratios[0],
+        );
+    }
 }

@@ -345,9 +345,11 @@ impl Scenario {
 }
 
 impl Scenario {
-    /// The robot and the gear ratios the controller uses: a physical run's are always the
-    /// geometry's, said aloud when a listed value differs; listed values are checked in any
-    /// case, and so is the physical section (the ideal twin is drawn with its dimensions).
+    /// The robot and the gear ratios the controller uses on every engine: listed ratios are
+    /// the robot's, its input wheels designed to realize them; `"geometry"` takes the ratios
+    /// the `[physical]` section's gears give. The physical section is checked in any case (the
+    /// ideal twin is drawn with its dimensions); a run on the ideal engine alone may list
+    /// ratios no ball-gear arm realizes, with a warning, and draws the default gears.
     fn gear_ratios(
         &self,
         file: &str,
@@ -363,7 +365,22 @@ impl Scenario {
             }
             GearRatios::From(_) => None,
         };
-        let robot = self.robot(file)?;
+        let robot = match &listed {
+            Some(v) => match self.designed_robot(file, v) {
+                Ok(robot) => robot,
+                Err(ScenarioError::Invalid { field, reason, .. })
+                    if !engines.physical() && field.starts_with("arm.gear_ratios") =>
+                {
+                    warnings.push(format!(
+                        "arm.gear_ratios = {v:?}: {reason}; the ideal engine runs them as \
+                         listed, a physical run would refuse them"
+                    ));
+                    self.robot(file)?
+                }
+                Err(e) => return Err(e),
+            },
+            None => self.robot(file)?,
+        };
         if engines.physical() {
             self.check_physics_steps(file)?;
             let g = self.physical.gravity_m_s2;
@@ -375,21 +392,8 @@ impl Scenario {
                 ));
             }
         }
-        let geometry = robot.gear_ratios();
-        let ratios = match listed {
-            Some(v) if engines.physical() => {
-                if v != geometry {
-                    warnings.push(format!(
-                        "arm.gear_ratios = {v:?} differs from the physical robot's geometry \
-                         {geometry:?}: the controller of this run uses the geometry's on every \
-                         engine (write arm.gear_ratios = \"geometry\" to say so)"
-                    ));
-                }
-                geometry
-            }
-            Some(v) => v,
-            None => geometry,
-        };
+        // Listed ratios stay as written: the designed gears realize them to rounding.
+        let ratios = listed.unwrap_or_else(|| robot.gear_ratios());
         Ok((robot, ratios))
     }
 }

@@ -4,8 +4,13 @@
 
 use crate::error::ScenarioError;
 use crate::types::Scenario;
+use dnmm_mechanism::design::input_radii_for_ratios;
 use dnmm_mechanism::range::bound;
 use dnmm_mechanism::{MechanismError, Robot};
+
+/// How closely explicitly given input wheels must realize listed gear ratios (relative): the
+/// rounding of their radii as a file writes them, not a tolerance on the mechanism.
+const GIVEN_RADII_TOLERANCE: f64 = 1e-9;
 
 /// Most physics steps one control period may take: a finer `physical.solver.dt_s` is refused,
 /// since a run at this bound already runs thousands of times slower than real time (and one
@@ -27,6 +32,46 @@ impl Scenario {
         )
         .map_err(|e| from_mechanism(file, e))?;
         Ok(robot)
+    }
+
+    /// The robot whose gears realize the listed `ratios` (a_2..a_n): its input wheels designed
+    /// for them ([`dnmm_mechanism::design`]) when `physical.arm.input_radii_m` is left out,
+    /// else those wheels, which must realize them.
+    ///
+    /// # Errors
+    /// As [`Scenario::robot`]; a ratio the mechanism cannot realize (naming `arm.gear_ratios[i]`
+    /// and the range it can), or given input wheels that realize other ratios (naming both
+    /// fields and the ratios the wheels give).
+    pub fn designed_robot(&self, file: &str, ratios: &[f64]) -> Result<Robot, ScenarioError> {
+        // Every field checked first, so that the design reads a valid description.
+        let as_written = self.robot(file)?;
+        if !self.physical.arm.input_radii_m.is_empty() {
+            let given = as_written.gear_ratios();
+            let agree = given.len() == ratios.len()
+                && given
+                    .iter()
+                    .zip(ratios)
+                    .all(|(g, r)| (g / r - 1.0).abs() <= GIVEN_RADII_TOLERANCE);
+            if agree {
+                return Ok(as_written);
+            }
+            return Err(ScenarioError::Invalid {
+                file: file.to_owned(),
+                field: "physical.arm.input_radii_m".to_owned(),
+                value: format!("{:?}", self.physical.arm.input_radii_m),
+                reason: format!(
+                    "these input wheels give gear ratios {given:?}, not arm.gear_ratios = {ratios:?}: \
+                     leave physical.arm.input_radii_m out to have the wheels designed for the \
+                     listed ratios, or write arm.gear_ratios = \"geometry\""
+                ),
+            });
+        }
+        let mut physical = self.physical.clone();
+        physical.arm.input_radii_m =
+            input_radii_for_ratios(&physical.arm, &self.arm.link_lengths_m, ratios)
+                .map_err(|e| from_mechanism(file, e))?;
+        Robot::new(physical, self.arm.link_lengths_m.clone(), self.arm.mount())
+            .map_err(|e| from_mechanism(file, e))
     }
 
     /// Checks that the control period is a whole number of physics steps, as a physical run
@@ -74,6 +119,8 @@ fn from_mechanism(file: &str, e: MechanismError) -> ScenarioError {
         } => {
             let field = if let Some(rest) = field.strip_prefix("links") {
                 format!("arm.link_lengths_m{rest}")
+            } else if field.starts_with("gear_ratios") {
+                format!("arm.{field}")
             } else if field == "mount.forward_m" {
                 "arm.mount_m[0]".to_owned()
             } else if field == "mount.height_m" {

@@ -278,9 +278,10 @@ pub enum RatioSource {
 pub struct Arm {
     /// l_1..l_n: `[2, 64] links`, each `[0.001, 100] m`.
     pub link_lengths_m: Vec<f64>,
-    /// a_2..a_n (dimensionless), one per link after the first, each `[0.001, 1000]`; or
-    /// `"geometry"`: the ratios the physical robot's gears give. A physical run always uses
-    /// the geometry's (with a warning when a listed value differs).
+    /// a_2..a_n (dimensionless), one per link after the first, each `[0.001, 1000]`: the
+    /// robot's own on every engine, its input wheels designed to realize them (a physical run
+    /// refuses ratios no ball-gear arm realizes); or `"geometry"`: the ratios the gears of
+    /// `[physical.arm]` give.
     pub gear_ratios: GearRatios,
     /// θ_1..θ_n at t = 0, one per link, each `[-4π, 4π] rad`.
     pub initial_joints_rad: Vec<f64>,

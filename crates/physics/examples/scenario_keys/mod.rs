@@ -4,10 +4,11 @@
 //! reads only some of the section: a key outside what it reads is refused too, not ignored.
 
 use dnmm_mechanism::PhysicalSpec;
-use dnmm_scenario::{Engines, Override};
+use dnmm_scenario::{Engines, GearRatios, Override, RatioSource};
 
 /// The `[physical]` section of the default built-in scenario with `sets` applied, each key
-/// under one of `read` (dotted prefixes such as `physical.solver`).
+/// under one of `read` (dotted prefixes such as `physical.solver`), its input wheels as written
+/// (the scenario's `arm.gear_ratios` taken as `"geometry"`).
 ///
 /// # Errors
 /// A key outside `read`, or anything the scenario refuses (unknown field, wrong type, value out
@@ -28,7 +29,10 @@ pub fn physical_spec(sets: &[String], read: &[&str]) -> Result<PhysicalSpec, Str
             ));
         }
     }
-    let scenario = dnmm_scenario::load_str(&file, text, sets).map_err(|e| e.to_string())?;
+    let mut scenario = dnmm_scenario::load_str(&file, text, sets).map_err(|e| e.to_string())?;
+    // The stand's arm is `[physical.arm]` as written, not gears designed for the scenario's
+    // listed ratios: the examples measure the mechanism the tests measure.
+    scenario.arm.gear_ratios = GearRatios::From(RatioSource::Geometry);
     let built = scenario
         .build(&file, Engines::Physical)
         .map_err(|e| e.to_string())?;
