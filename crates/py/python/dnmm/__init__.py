@@ -1,0 +1,253 @@
+"""dnmm from Python: the scenarios, runs of the ideal and the physical engine, and their records.
+
+The package is a thin layer over the Rust crates the command line runs (``dnmm._dnmm``): a
+scenario is loaded and checked by the same code as ``dnmm check``, a run steps the same engines
+with the same controller and limits as ``dnmm run``, and its records are the CSV ``dnmm run
+--csv`` writes, column for column (docs/csv.md names and explains every column).
+
+    >>> import dnmm
+    >>> s = dnmm.Scenario.load("bounded-orientation", set={"simulation.duration_s": 5})
+    >>> r = dnmm.run(s, engine="both")
+    >>> r["physical"]["l_m"][-1], r["physical"].summary["converged"]
+
+Errors in the input raise :class:`ScenarioError` (a ``ValueError``) with the command line's
+message: the file, the field, the value and the accepted range.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Any, Iterator, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _dnmm
+from ._dnmm import ScenarioError
+
+__all__ = ["Scenario", "ScenarioError", "Run", "Records", "run", "scenarios"]
+
+
+def scenarios() -> list[str]:
+    """The built-in scenarios' names, the default (``paper-orientation``) first."""
+    return list(_dnmm.scenarios())
+
+
+def _toml_value(value: Any, key: str) -> str:
+    """A Python value written as the TOML value of an override (``--set key=value``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ScenarioError(f"set[{key!r}] = {value!r}: must be a finite number")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, Mapping):
+        inner = ", ".join(f"{k} = {_toml_value(v, f'{key}.{k}')}" for k, v in value.items())
+        return "{" + inner + "}"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(v, key) for v in list(value)) + "]"
+    if isinstance(value, np.generic):
+        return _toml_value(value.item(), key)
+    raise ScenarioError(
+        f"set[{key!r}] = {value!r}: a {type(value).__name__} is not a scenario value "
+        "(numbers, booleans, strings, lists and tables are)"
+    )
+
+
+def _overrides(set: Union[Mapping[str, Any], Sequence[str], None]) -> list[str]:
+    if set is None:
+        return []
+    if isinstance(set, Mapping):
+        return [f"{k}={_toml_value(v, k)}" for k, v in set.items()]
+    if isinstance(set, str):
+        return [set]
+    return [str(o) for o in set]
+
+
+class Scenario:
+    """A scenario file or built-in, with overrides, checked as ``dnmm check`` checks it.
+
+    Fields read as in the file: ``scenario["arm.gear_ratios"]``, ``scenario["limits"]`` (a
+    table as a dict); :meth:`to_dict` and :meth:`to_toml` give all of it, every default
+    written out.
+    """
+
+    def __init__(self, inner: Any) -> None:
+        self._inner = inner
+        self._dict: Optional[dict] = None
+
+    @classmethod
+    def load(
+        cls,
+        name_or_path: Union[str, os.PathLike, None] = None,
+        set: Union[Mapping[str, Any], Sequence[str], None] = None,
+    ) -> "Scenario":
+        """Loads a built-in scenario by name, or a scenario file (``None``: the default).
+
+        ``set`` overrides fields, as ``--set`` does: ``{"limits.u2_rad_s": 3}`` or
+        ``["limits.u2_rad_s=3"]``. Raises :class:`ScenarioError` on anything ``dnmm check``
+        refuses.
+        """
+        arg = None if name_or_path is None else os.fspath(name_or_path)
+        return cls(_dnmm.Scenario._load(arg, _overrides(set)))
+
+    @property
+    def name(self) -> str:
+        """The name messages use: the path, or ``<built-in NAME>``."""
+        return self._inner.name
+
+    @property
+    def overrides(self) -> list[str]:
+        """The overrides applied, as ``key=value``."""
+        return list(self._inner.overrides)
+
+    @property
+    def warnings(self) -> list[str]:
+        """What ``dnmm check`` warns about for this scenario."""
+        return list(self._inner.warnings)
+
+    def to_toml(self) -> str:
+        """The scenario as TOML, every value written out; loading it gives the same scenario."""
+        return self._inner.to_toml()
+
+    def to_dict(self) -> dict:
+        """The scenario as nested dicts under the file's keys."""
+        if self._dict is None:
+            self._dict = json.loads(self._inner._to_json())
+        return json.loads(json.dumps(self._dict))
+
+    def __getitem__(self, dotted: str) -> Any:
+        node: Any = self.to_dict()
+        for part in dotted.split("."):
+            if not isinstance(node, dict) or part not in node:
+                raise KeyError(f"{dotted!r}: the scenario has no field {part!r} there")
+            node = node[part]
+        return node
+
+    def with_set(self, set: Union[Mapping[str, Any], Sequence[str]]) -> "Scenario":
+        """This scenario with more overrides after its own."""
+        arg = self.name
+        if arg.startswith("<built-in ") and arg.endswith(">"):
+            arg = arg[len("<built-in ") : -1]
+        return Scenario(_dnmm.Scenario._load(arg, self.overrides + _overrides(set)))
+
+    def __repr__(self) -> str:
+        return repr(self._inner)
+
+
+class Records(Mapping[str, np.ndarray]):
+    """One engine's run: a read-only mapping from the CSV's column names to numpy arrays (one
+    value per control tick), and the run's summary for this engine (:attr:`summary`)."""
+
+    def __init__(self, engine: str, columns: list[str], values: np.ndarray, summary: dict) -> None:
+        self.engine = engine
+        self._columns = columns
+        self._index = {c: i for i, c in enumerate(columns)}
+        self._values = values
+        self._values.setflags(write=False)
+        self.summary = summary
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        try:
+            return self._values[self._index[column]]
+        except KeyError:
+            raise KeyError(
+                f"{column!r}: no such column on the {self.engine} engine (see docs/csv.md)"
+            ) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._columns)
+
+    def __len__(self) -> int:
+        return len(self._columns)
+
+    @property
+    def ticks(self) -> int:
+        """Number of control ticks recorded."""
+        return self._values.shape[1]
+
+    def to_pandas(self):
+        """The records as a ``pandas.DataFrame`` (pandas must be installed)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Records.to_pandas needs pandas: pip install pandas") from e
+        return pd.DataFrame({c: self[c] for c in self._columns})
+
+    def __repr__(self) -> str:
+        return f"<dnmm.Records {self.engine}: {self.ticks} ticks, {len(self)} columns>"
+
+
+class Run(Mapping[str, Records]):
+    """A finished run: ``run["ideal"]``, ``run["physical"]`` are each engine's :class:`Records`."""
+
+    def __init__(self, raw: Any) -> None:
+        columns = list(raw.columns)
+        summaries = {s["engine"]: s for s in json.loads(raw.summaries_json())}
+        self._records: dict[str, Records] = {}
+        for engine, rows, data in raw.records():
+            values = np.frombuffer(data, dtype="<f8").reshape(len(columns), rows)
+            self._records[engine] = Records(engine, columns, values, summaries.get(engine, {}))
+        for engine in summaries:
+            if engine not in self._records:
+                empty = np.empty((len(columns), 0))
+                self._records[engine] = Records(engine, columns, empty, summaries[engine])
+        self.interrupted: bool = raw.interrupted
+
+    def __getitem__(self, engine: str) -> Records:
+        return self._records[engine]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._records)
+
+    def __len__(self) -> int:
+        return len(self._records)
+
+    @property
+    def summary(self) -> dict[str, dict]:
+        """Per engine, the summary ``dnmm run`` prints (final errors, convergence, peaks,
+        singular passages, the converged verdict)."""
+        return {e: r.summary for e, r in self._records.items()}
+
+    def to_pandas(self):
+        """All engines' records in one ``pandas.DataFrame`` with an ``engine`` column, as the
+        CSV has them."""
+        import pandas as pd
+
+        return pd.concat(
+            [r.to_pandas().assign(engine=e) for e, r in self._records.items()], ignore_index=True
+        )
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{e}: {r.ticks} ticks" for e, r in self._records.items())
+        return f"<dnmm.Run {parts}{' (interrupted)' if self.interrupted else ''}>"
+
+
+def run(
+    scenario: Union[Scenario, str, None] = None,
+    engine: str = "both",
+    duration: Optional[float] = None,
+    csv: Union[str, os.PathLike, None] = None,
+) -> Run:
+    """Runs ``scenario`` (a :class:`Scenario`, or a name or path to load) on ``engine``
+    (``"ideal"``, ``"physical"`` or ``"both"``) as ``dnmm run`` does, for ``duration`` seconds
+    (default: the scenario's), and returns each engine's records.
+
+    ``csv`` also writes the command line's CSV there. The GIL is released while the engines
+    step. Ctrl-C stops the run at the next tick and raises ``KeyboardInterrupt``; a CSV asked
+    for holds every tick up to there.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = Scenario.load(scenario)
+    if duration is not None:
+        duration = float(duration)
+    raw = _dnmm._run(scenario._inner, engine, duration, None if csv is None else os.fspath(csv))
+    result = Run(raw)
+    if result.interrupted:
+        raise KeyboardInterrupt(f"dnmm.run interrupted: {result!r}")
+    return result

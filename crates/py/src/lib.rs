@@ -1,0 +1,356 @@
+//! Python bindings of dnmm, the extension module `dnmm._dnmm` under the Python package `dnmm`.
+//!
+//! It holds no physics and no control of its own: a scenario is loaded, checked and run by the
+//! same Rust crates as the command line (`dnmm-scenario`, `dnmm-sim`), and a run's records are
+//! the CSV the command line writes, read back into columns. What crosses into Python is text
+//! (TOML, JSON, messages) and each engine's records as one block of little-endian f64, which the
+//! Python side views as numpy arrays without a copy per value. Errors of the input are
+//! `dnmm.ScenarioError` (a `ValueError`) with the command line's message; nothing here panics
+//! across the boundary (pyo3 turns a panic into a Python exception all the same).
+
+use dnmm_engine::{CsvSink, FanOut, RunReport, Summary, TickSink};
+use dnmm_scenario::{Engines, Scenario};
+use dnmm_sim::{Session, SimError};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+create_exception!(
+    _dnmm,
+    ScenarioError,
+    PyValueError,
+    "A scenario, an override or an argument dnmm refuses; the message names the file, the field, \
+     the value and the accepted range, as the command line's does."
+);
+
+fn scenario_error(e: impl std::fmt::Display) -> PyErr {
+    ScenarioError::new_err(e.to_string())
+}
+
+/// The built-in scenarios' names, the default first.
+#[pyfunction]
+fn scenarios() -> Vec<String> {
+    dnmm_scenario::BUILTIN
+        .iter()
+        .map(|(name, _)| (*name).to_owned())
+        .collect()
+}
+
+/// A loaded and checked scenario: the file's text (or a built-in's) with its overrides.
+#[pyclass(name = "Scenario", module = "dnmm", frozen)]
+#[derive(Clone)]
+struct PyScenario {
+    /// The name messages use (a path or `<built-in …>`).
+    name: String,
+    /// The source text.
+    text: String,
+    /// `key=value` overrides, in order.
+    overrides: Vec<String>,
+    scenario: Scenario,
+    warnings: Vec<String>,
+}
+
+impl PyScenario {
+    fn load(arg: Option<&str>, overrides: Vec<String>) -> PyResult<Self> {
+        let (name, text) = dnmm_sim::scenario_source(arg).map_err(scenario_error)?;
+        let scenario = dnmm_scenario::load_str(&name, &text, &overrides).map_err(scenario_error)?;
+        // Checked as `dnmm check` checks it: both engines built.
+        let built = scenario
+            .build(&name, Engines::Both)
+            .map_err(scenario_error)?;
+        Ok(Self {
+            name,
+            text,
+            overrides,
+            scenario,
+            warnings: built.warnings,
+        })
+    }
+
+    /// This scenario with `more` overrides after its own.
+    fn with(&self, more: &[String]) -> PyResult<Self> {
+        if more.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut overrides = self.overrides.clone();
+        overrides.extend_from_slice(more);
+        let scenario =
+            dnmm_scenario::load_str(&self.name, &self.text, &overrides).map_err(scenario_error)?;
+        Ok(Self {
+            scenario,
+            overrides,
+            ..self.clone()
+        })
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Loads a scenario file, or a built-in by name (`None`: the default), with overrides as
+    /// `key=value` strings (the command line's `--set`), and checks it as `dnmm check` does.
+    #[staticmethod]
+    #[pyo3(name = "_load", signature = (name_or_path=None, overrides=Vec::new()))]
+    fn py_load(name_or_path: Option<&str>, overrides: Vec<String>) -> PyResult<Self> {
+        Self::load(name_or_path, overrides)
+    }
+
+    /// The name messages use: the path, or `<built-in NAME>`.
+    #[getter]
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    /// The overrides applied, as `key=value`.
+    #[getter]
+    fn overrides(&self) -> Vec<String> {
+        self.overrides.clone()
+    }
+
+    /// What `dnmm check` would warn about.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// The scenario as a TOML document, every value written out (defaults included), under the
+    /// file's keys: loading it back gives the same scenario.
+    fn to_toml(&self) -> PyResult<String> {
+        toml::to_string(&self.scenario).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// The scenario as a JSON document under the same keys (the Python side's `to_dict`).
+    fn _to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.scenario).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    fn __repr__(&self) -> String {
+        if self.overrides.is_empty() {
+            format!("dnmm.Scenario({:?})", self.name)
+        } else {
+            format!("dnmm.Scenario({:?}, set={:?})", self.name, self.overrides)
+        }
+    }
+}
+
+/// One engine's records: the CSV's columns for its rows, column-major, as f64.
+struct Records {
+    engine: String,
+    rows: usize,
+    values: Vec<f64>,
+}
+
+/// What a run hands to Python.
+#[pyclass(module = "dnmm", frozen)]
+struct RawRun {
+    columns: Vec<String>,
+    records: Vec<Records>,
+    summaries: Vec<Summary>,
+    report: RunReport,
+    arm_task: dnmm_engine::ArmTask,
+    interrupted: bool,
+}
+
+#[pymethods]
+impl RawRun {
+    /// The CSV's columns after `engine`, in order.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.columns.clone()
+    }
+
+    /// Per engine: (name, rows, the values as little-endian f64 bytes, column-major).
+    fn records<'py>(&self, py: Python<'py>) -> Vec<(String, usize, Bound<'py, PyBytes>)> {
+        self.records
+            .iter()
+            .map(|r| {
+                let bytes: Vec<u8> = r.values.iter().flat_map(|v| v.to_le_bytes()).collect();
+                (r.engine.clone(), r.rows, PyBytes::new(py, &bytes))
+            })
+            .collect()
+    }
+
+    /// Per engine, the summary the command line prints, as a JSON document.
+    fn summaries_json(&self) -> String {
+        let docs: Vec<serde_json::Value> = self
+            .report
+            .engines
+            .iter()
+            .map(|e| {
+                let summary = self.summaries.iter().find(|s| s.engine == e.name);
+                let stopped = e.stop.is_some();
+                serde_json::json!({
+                    "engine": e.name,
+                    "ticks": e.ticks,
+                    "end_s": e.end_s,
+                    "stopped": e.stop.as_ref().map(ToString::to_string),
+                    "final_l_m": summary.map(|s| s.platform_final[0]),
+                    "final_theta_err_rad": summary.map(|s| s.platform_final[1]),
+                    "final_l_m_arm": summary.map(|s| s.arm_final[0]),
+                    "final_theta_m_err_rad": summary.map(|s| s.arm_final[1]),
+                    "platform_converged_s": summary.and_then(|s| s.platform_converged_s),
+                    "arm_converged_s": summary.and_then(|s| s.arm_converged_s),
+                    "arm_mean_s_rate_m_s": summary.and_then(|s| s.arm_mean_s_rate_m_s),
+                    "arm_converged": summary.is_some_and(|s| s.arm_converged(stopped, self.arm_task)),
+                    "converged": summary.is_some_and(|s| s.converged(stopped, self.arm_task)),
+                    "max_slip_m_s": summary.map(|s| s.max_slip_m_s),
+                    "peak_u1_rad_s": e.peak_u_rad_s[0],
+                    "peak_u2_rad_s": e.peak_u_rad_s[1],
+                    "peak_requested_u_rad_s": e.peak_requested_u_rad_s,
+                    "peak_v_m_s": e.peak_platform[0],
+                    "peak_omega_rad_s": e.peak_platform[1],
+                    "min_abs_det_k": e.min_abs_det_k,
+                    "min_sigma_k": e.min_sigma_k,
+                    "limited_ticks": e.limited_ticks,
+                    "singular_passages": e.singular_passages.iter().map(|p| serde_json::json!({
+                        "start_s": p.start_s,
+                        "end_s": p.end_s,
+                        "min_sigma": p.min_sigma,
+                        "peak_requested_u_rad_s": p.peak_requested_u_rad_s,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        serde_json::Value::Array(docs).to_string()
+    }
+
+    /// Whether Ctrl-C (SIGINT) stopped the run before its end.
+    #[getter]
+    fn interrupted(&self) -> bool {
+        self.interrupted
+    }
+}
+
+/// Why a run failed, for Python.
+fn run_error(e: SimError) -> PyErr {
+    match e {
+        SimError::Scenario(e) => scenario_error(e),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// Parses the CSV the run wrote into columns per engine (an empty cell is NaN).
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Records>) {
+    let mut lines = text.lines();
+    let columns: Vec<String> = lines
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .skip(1)
+        .map(str::to_owned)
+        .collect();
+    let mut by_engine: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
+    for line in lines {
+        let mut fields = line.split(',');
+        let engine = fields.next().unwrap_or_default();
+        let row: Vec<f64> = fields
+            .map(|f| f.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        match by_engine.iter_mut().find(|(e, _)| e == engine) {
+            Some((_, rows)) => rows.push(row),
+            None => by_engine.push((engine.to_owned(), vec![row])),
+        }
+    }
+    let records = by_engine
+        .into_iter()
+        .map(|(engine, rows)| {
+            let mut values = Vec::with_capacity(rows.len() * columns.len());
+            for c in 0..columns.len() {
+                values.extend(rows.iter().map(|r| r.get(c).copied().unwrap_or(f64::NAN)));
+            }
+            Records {
+                engine,
+                rows: rows.len(),
+                values,
+            }
+        })
+        .collect();
+    (columns, records)
+}
+
+/// Runs `scenario` on `engine` ("ideal", "physical" or "both"), `duration_s` overriding its
+/// duration; the Python side's `dnmm.run`. The GIL is released while the engines step, and
+/// Ctrl-C stops the run at the next tick with everything recorded so far.
+#[pyfunction]
+#[pyo3(signature = (scenario, engine="both", duration_s=None, csv=None))]
+fn _run(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    engine: &str,
+    duration_s: Option<f64>,
+    csv: Option<PathBuf>,
+) -> PyResult<RawRun> {
+    let engines = match engine {
+        "ideal" => Engines::Ideal,
+        "physical" => Engines::Physical,
+        "both" => Engines::Both,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "engine = {other:?}: must be \"ideal\", \"physical\" or \"both\""
+            )));
+        }
+    };
+    let mut more = Vec::new();
+    if let Some(d) = duration_s {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(ScenarioError::new_err(format!(
+                "duration = {d}: must be a finite number of seconds > 0"
+            )));
+        }
+        more.push(format!("simulation.duration_s={d:?}"));
+    }
+    let scenario = scenario.with(&more)?;
+    let (name, parsed) = (scenario.name.clone(), scenario.scenario.clone());
+    let stop = Arc::new(AtomicBool::new(false));
+    let signal = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))
+        .map_err(|e| PyOSError::new_err(format!("cannot catch SIGINT: {e}")))?;
+    let flag = Arc::clone(&stop);
+    let outcome = py.detach(move || -> Result<_, SimError> {
+        let mut session = Session::new(&name, parsed, engines)?;
+        let strategy = session.built().controller.strategy().is_some();
+        let mut buffer: Vec<u8> = Vec::new();
+        let mut summary = session.summary_sink();
+        let arm_task = session.arm_task();
+        let report = {
+            let mut csv = CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
+            let mut sinks = FanOut::new();
+            sinks.push(&mut csv);
+            sinks.push(&mut summary);
+            sinks.stop_when(&flag);
+            session.run(&mut sinks as &mut dyn TickSink)?
+        };
+        Ok((buffer, summary.summaries(), report, arm_task))
+    });
+    signal_hook::low_level::unregister(signal);
+    let (buffer, summaries, report, arm_task) = outcome.map_err(run_error)?;
+    // Written before returning: an interrupted run raises KeyboardInterrupt on the way back.
+    if let Some(path) = &csv {
+        std::fs::write(path, &buffer).map_err(|e| {
+            PyOSError::new_err(format!("csv = {:?}: cannot write the file: {e}", path))
+        })?;
+    }
+    let text = String::from_utf8_lossy(&buffer);
+    let (columns, records) = parse_csv(&text);
+    Ok(RawRun {
+        columns,
+        records,
+        summaries,
+        interrupted: stop.load(Ordering::Relaxed) && report.interrupted_at_s.is_some(),
+        report,
+        arm_task,
+    })
+}
+
+/// The extension module.
+#[pymodule]
+fn _dnmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add_class::<PyScenario>()?;
+    m.add_class::<RawRun>()?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(_run, m)?)?;
+    Ok(())
+}

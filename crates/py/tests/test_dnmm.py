@@ -1,0 +1,189 @@
+"""The Python package against the command line it wraps.
+
+What a user relies on: the built-in scenarios load, a scenario written out as TOML loads back as
+the same scenario, bad input raises ``dnmm.ScenarioError`` (a ``ValueError``) with the command
+line's message (file, field, value, range), a run's arrays are the values of the CSV
+``dnmm run --csv`` writes for the same scenario, bit for bit, the CSV a run writes is that file
+byte for byte, the GIL is free while the engines step, and Ctrl-C stops a long run promptly
+with its CSV kept up to there. ``DNMM_BIN`` names the command line binary (``tests/python.rs``
+sets it).
+"""
+
+import csv
+import io
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dnmm
+
+BIN = os.environ.get("DNMM_BIN", str(Path(__file__).resolve().parents[3] / "target/release/dnmm"))
+
+
+def cli(*args):
+    out = subprocess.run([BIN, *args], capture_output=True, text=True)
+    return out
+
+
+def test_the_built_in_scenarios_are_listed_and_load():
+    names = dnmm.scenarios()
+    assert names[0] == "paper-orientation"
+    assert {"bounded-orientation", "bounded-no-orientation"} <= set(names)
+    for name in names:
+        s = dnmm.Scenario.load(name)
+        assert s.name == f"<built-in {name}>"
+
+
+def test_a_scenario_written_out_loads_back_as_the_same(tmp_path):
+    s = dnmm.Scenario.load("bounded-orientation", set={"limits.u2_rad_s": 2.5, "arm.gear_ratios": [1.0, 2.0]})
+    assert s["limits.u2_rad_s"] == 2.5
+    assert s["arm.gear_ratios"] == [1.0, 2.0]
+    path = tmp_path / "mine.toml"
+    path.write_text(s.to_toml())
+    back = dnmm.Scenario.load(path)
+    assert back.to_dict() == s.to_dict()
+    assert back.to_toml() == s.to_toml()
+    with pytest.raises(KeyError, match="no field 'nope'"):
+        s["limits.nope"]
+
+
+@pytest.mark.parametrize(
+    "set_, field",
+    [
+        ({"limits.u2_rad_s": -1.0}, "limits.u2_rad_s"),
+        ({"arm.gear_ratios": [100.0, 2.0]}, "arm.gear_ratios[0]"),
+        ({"simulation.no_such_field": 1}, "no_such_field"),
+        ({"physical.solver.dt_s": 1e-300}, "physical.solver.dt_s"),
+    ],
+)
+def test_bad_input_raises_scenario_error_with_the_command_line_s_message(set_, field):
+    with pytest.raises(dnmm.ScenarioError) as caught:
+        dnmm.Scenario.load("paper-orientation", set=set_)
+    assert isinstance(caught.value, ValueError)
+    message = str(caught.value)
+    assert field in message and "<built-in paper-orientation>" in message, message
+    # The command line refuses the same override with the same words.
+    (key, value), = set_.items()
+    toml_value = "[" + ", ".join(map(repr, value)) + "]" if isinstance(value, list) else repr(value)
+    out = cli("check", "--set", f"{key}={toml_value}")
+    assert out.returncode == 2
+    assert message in out.stderr, (message, out.stderr)
+
+
+def test_bad_arguments_name_themselves():
+    s = dnmm.Scenario.load("bounded-orientation")
+    with pytest.raises(ValueError, match='engine = "fast"'):
+        dnmm.run(s, engine="fast")
+    with pytest.raises(dnmm.ScenarioError, match="duration = -1"):
+        dnmm.run(s, duration=-1)
+    with pytest.raises(dnmm.ScenarioError, match="no-such-file.toml"):
+        dnmm.Scenario.load("no-such-file.toml")
+    with pytest.raises(dnmm.ScenarioError, match="not a scenario value"):
+        dnmm.Scenario.load(set={"limits.u2_rad_s": object()})
+
+
+def _cli_csv(path):
+    """The CLI's CSV per engine: column -> array (an empty cell is NaN), as a user reads it."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    out = {}
+    for engine in {r[0] for r in body}:
+        mine = [r[1:] for r in body if r[0] == engine]
+        out[engine] = {
+            c: np.array([float(r[i]) if r[i] else math.nan for r in mine])
+            for i, c in enumerate(header[1:])
+        }
+    return out
+
+
+@pytest.mark.parametrize("scenario", ["bounded-orientation", "paper-no-orientation"])
+def test_a_run_s_arrays_are_the_command_line_s_csv_bit_for_bit(tmp_path, scenario):
+    cli_csv = tmp_path / "cli.csv"
+    out = cli("run", "--headless", "--quiet", "--scenario", scenario, "--duration", "2", "--csv", str(cli_csv))
+    assert out.returncode == 0, out.stderr
+    py_csv = tmp_path / "py.csv"
+    result = dnmm.run(scenario, engine="both", duration=2, csv=py_csv)
+    assert py_csv.read_bytes() == cli_csv.read_bytes()
+    expected = _cli_csv(cli_csv)
+    assert set(result) == set(expected) == {"ideal", "physical"}
+    for engine, columns in expected.items():
+        records = result[engine]
+        assert list(records) == list(columns)
+        for c, values in columns.items():
+            got = records[c]
+            assert got.dtype == np.float64 and got.shape == values.shape
+            # Bit for bit, NaN where the cell is empty.
+            assert np.array_equal(got.view(np.uint64), values.view(np.uint64)), (engine, c)
+    summary = result["physical"].summary
+    for key in ["final_l_m", "final_l_m_arm", "converged", "arm_converged", "peak_u2_rad_s", "singular_passages"]:
+        assert key in summary
+    assert summary["end_s"] == pytest.approx(2.0)
+
+
+def test_the_gil_is_released_while_the_engines_step():
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    start = time.perf_counter()
+    dnmm.run("bounded-orientation", engine="physical", duration=3)
+    end = time.perf_counter()
+    stop.set()
+    t.join()
+    during = [x for x in ticks if start < x < end]
+    # A thread that held the GIL would leave the counter still for the whole run.
+    assert len(during) > 0.3 * (end - start) / 0.001 * 0.1, (len(during), end - start)
+
+
+def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_csv(tmp_path):
+    path = tmp_path / "long.csv"
+    script = textwrap.dedent(
+        f"""
+        import dnmm, sys
+        print("started", flush=True)
+        try:
+            dnmm.run("bounded-orientation", engine="physical", duration=600, csv={str(path)!r})
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(130)
+        """
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(3.0)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    waited = time.monotonic() - sent
+    assert p.returncode == 130 and "interrupted" in out, (p.returncode, out)
+    assert waited < 5.0, waited
+    rows = path.read_text().splitlines()
+    assert rows[0].startswith("engine,t,")
+    # Every tick up to the interrupt, the last line complete.
+    assert len(rows) > 100
+    assert len(rows[-1].split(",")) == len(rows[0].split(","))
+
+
+def test_records_convert_to_pandas():
+    pd = pytest.importorskip("pandas")
+    result = dnmm.run("bounded-orientation", engine="ideal", duration=0.5)
+    frame = result["ideal"].to_pandas()
+    assert isinstance(frame, pd.DataFrame)
+    assert list(frame.columns) == list(result["ideal"])
+    assert len(frame) == result["ideal"].ticks == 501
