@@ -8,15 +8,17 @@
 //! `dnmm.ScenarioError` (a `ValueError`) with the command line's message; nothing here panics
 //! across the boundary (pyo3 turns a panic into a Python exception all the same).
 
+use dnmm_control::{ArmInput, ArmPolicy, Observation, PlatformPolicy, PlatformVelocity};
 use dnmm_engine::{CsvSink, FanOut, RunReport, Summary, TickSink};
 use dnmm_scenario::{Engines, Scenario};
 use dnmm_sim::{Session, SimError};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 create_exception!(
@@ -152,6 +154,8 @@ struct RawRun {
     report: RunReport,
     arm_task: dnmm_engine::ArmTask,
     interrupted: bool,
+    /// The exception a Python policy raised, which stopped the run.
+    failure: Option<PyErr>,
 }
 
 #[pymethods]
@@ -217,11 +221,117 @@ impl RawRun {
         serde_json::Value::Array(docs).to_string()
     }
 
+    /// The exception a Python policy raised, which stopped the run (`None` if none did).
+    fn failure(&self, py: Python<'_>) -> Option<PyErr> {
+        self.failure.as_ref().map(|e| e.clone_ref(py))
+    }
+
     /// Whether Ctrl-C (SIGINT) stopped the run before its end.
     #[getter]
     fn interrupted(&self) -> bool {
         self.interrupted
     }
+}
+
+/// A Python callable as the arm's or the platform's law: called with what the Rust policy
+/// traits receive (`dnmm_control::Observation`, as a dict), it returns the command, to which the
+/// scenario's actuator limits then apply. The first exception it raises stops the run at the
+/// next tick; the run hands it back to Python with the records up to there.
+struct PyPolicy {
+    callable: Py<PyAny>,
+    failure: Arc<Mutex<Option<PyErr>>>,
+    stop: Arc<AtomicBool>,
+    what: &'static str,
+}
+
+impl std::fmt::Debug for PyPolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "a Python {} policy", self.what)
+    }
+}
+
+impl PyPolicy {
+    /// Calls the callable with `obs` and reads two numbers from what it returns; `None` after a
+    /// failure (stored for the caller), or once one happened.
+    fn call(&self, obs: &Observation<'_>) -> Option<[f64; 2]> {
+        if self.stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        let result = Python::attach(|py| -> PyResult<[f64; 2]> {
+            let dict = observation(py, obs)?;
+            let out = self.callable.call1(py, (dict,))?;
+            let (a, b): (f64, f64) = out.extract(py).map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "the {} policy must return two numbers, got {}",
+                    self.what,
+                    out.bind(py)
+                        .repr()
+                        .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+                ))
+            })?;
+            Ok([a, b])
+        });
+        match result {
+            Ok(v) => Some(v),
+            Err(e) => {
+                if let Ok(mut slot) = self.failure.lock() {
+                    slot.get_or_insert(e);
+                }
+                self.stop.store(true, Ordering::Relaxed);
+                None
+            }
+        }
+    }
+}
+
+impl ArmPolicy for PyPolicy {
+    fn arm_command(&self, obs: &Observation<'_>) -> ArmInput {
+        self.call(obs)
+            .map_or_else(ArmInput::default, |[u1, u2]| ArmInput {
+                u1_rad_s: u1,
+                u2_rad_s: u2,
+            })
+    }
+}
+
+impl PlatformPolicy for PyPolicy {
+    fn platform_command(&self, obs: &Observation<'_>) -> PlatformVelocity {
+        self.call(obs)
+            .map_or_else(PlatformVelocity::default, |[v, omega]| PlatformVelocity {
+                v_m_s: v,
+                omega_rad_s: omega,
+            })
+    }
+}
+
+/// What a policy receives, as a dict: the sensors, the platform's and the arm's Frenet errors
+/// and the arm's Jacobians (names and units as in `dnmm_control::Observation`).
+fn observation<'py>(py: Python<'py>, obs: &Observation<'_>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let s = obs.sensors;
+    d.set_item("x_m", s.platform.x_m)?;
+    d.set_item("y_m", s.platform.y_m)?;
+    d.set_item("theta_rad", s.platform.theta_rad)?;
+    d.set_item("joints_rad", s.joints_rad.clone())?;
+    let p = obs.platform;
+    d.set_item("l_m", p.l_m)?;
+    d.set_item("theta_err_rad", p.theta_err_rad)?;
+    d.set_item("s_m", p.s_m)?;
+    d.set_item("curvature_per_m", p.curvature_per_m)?;
+    d.set_item("platform_in_region", p.in_region)?;
+    let a = obs.arm;
+    d.set_item("l_m_arm", a.l_m)?;
+    d.set_item("theta_m_err_rad", a.theta_err_rad)?;
+    d.set_item("s_m_arm", a.s_m)?;
+    d.set_item("arm_in_region", a.in_region)?;
+    let j = obs.arm_jacobians;
+    let m = |x: &nalgebra::Matrix2<f64>| [[x[(0, 0)], x[(0, 1)]], [x[(1, 0)], x[(1, 1)]]];
+    d.set_item("k_l", m(&j.k_l))?;
+    d.set_item("k_s", m(&j.k_s))?;
+    d.set_item("ee_from_u", m(&j.ee_from_u))?;
+    d.set_item("ee_m", [j.ee_m.x, j.ee_m.y])?;
+    d.set_item("theta_m_rad", j.theta_m_rad)?;
+    Ok(d)
 }
 
 /// Why a run failed, for Python.
@@ -275,13 +385,16 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Records>) {
 /// duration; the Python side's `dnmm.run`. The GIL is released while the engines step, and
 /// Ctrl-C stops the run at the next tick with everything recorded so far.
 #[pyfunction]
-#[pyo3(signature = (scenario, engine="both", duration_s=None, csv=None))]
+#[pyo3(signature = (scenario, engine="both", duration_s=None, csv=None, arm=None, platform=None))]
+#[allow(clippy::too_many_arguments)]
 fn _run(
     py: Python<'_>,
     scenario: &PyScenario,
     engine: &str,
     duration_s: Option<f64>,
     csv: Option<PathBuf>,
+    arm: Option<Py<PyAny>>,
+    platform: Option<Py<PyAny>>,
 ) -> PyResult<RawRun> {
     let engines = match engine {
         "ideal" => Engines::Ideal,
@@ -308,8 +421,23 @@ fn _run(
     let signal = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))
         .map_err(|e| PyOSError::new_err(format!("cannot catch SIGINT: {e}")))?;
     let flag = Arc::clone(&stop);
+    let failure: Arc<Mutex<Option<PyErr>>> = Arc::new(Mutex::new(None));
+    let policy = |callable: Py<PyAny>, what| PyPolicy {
+        callable,
+        failure: Arc::clone(&failure),
+        stop: Arc::clone(&stop),
+        what,
+    };
+    let arm = arm.map(|c| Box::new(policy(c, "arm")) as Box<dyn ArmPolicy>);
+    let platform = platform.map(|c| Box::new(policy(c, "platform")) as Box<dyn PlatformPolicy>);
     let outcome = py.detach(move || -> Result<_, SimError> {
         let mut session = Session::new(&name, parsed, engines)?;
+        if let Some(p) = arm {
+            session = session.with_arm_policy(p);
+        }
+        if let Some(p) = platform {
+            session = session.with_platform_policy(p);
+        }
         let strategy = session.built().controller.strategy().is_some();
         let mut buffer: Vec<u8> = Vec::new();
         let mut summary = session.summary_sink();
@@ -334,11 +462,15 @@ fn _run(
     }
     let text = String::from_utf8_lossy(&buffer);
     let (columns, records) = parse_csv(&text);
+    let failure = failure.lock().ok().and_then(|mut f| f.take());
     Ok(RawRun {
         columns,
         records,
         summaries,
-        interrupted: stop.load(Ordering::Relaxed) && report.interrupted_at_s.is_some(),
+        interrupted: failure.is_none()
+            && stop.load(Ordering::Relaxed)
+            && report.interrupted_at_s.is_some(),
+        failure,
         report,
         arm_task,
     })

@@ -187,3 +187,57 @@ def test_records_convert_to_pandas():
     assert isinstance(frame, pd.DataFrame)
     assert list(frame.columns) == list(result["ideal"])
     assert len(frame) == result["ideal"].ticks == 501
+
+
+def _paper_law_with_orientation(scenario):
+    """Law (19) written in Python from the observation: u = K_l^{-1} (−Λ e) for e = (l_m, θ̃_m),
+    as the built-in law computes it (the scenario's Λ, the controller's σ threshold aside)."""
+    lam = np.array(scenario["arm.controller.lambda_per_s"])
+
+    def law(obs):
+        k = np.array(obs["k_l"])
+        e = np.array([obs["l_m_arm"], obs["theta_m_err_rad"]])
+        u = np.linalg.solve(k, -lam @ e)
+        return float(u[0]), float(u[1])
+
+    return law
+
+
+def test_a_python_arm_law_drives_both_engines_as_the_built_in_one_does():
+    s = dnmm.Scenario.load("paper-orientation", set={"simulation.duration_s": 3})
+    built_in = dnmm.run(s, engine="both")
+    mine = dnmm.run(s, engine="both", arm=_paper_law_with_orientation(s))
+    for engine in ("ideal", "physical"):
+        a, b = built_in[engine], mine[engine]
+        assert a.ticks == b.ticks == 3001
+        # The built-in law damps K_l only near a singularity, which this run never nears.
+        assert np.max(np.abs(a["u1"] - b["u1"])) < 1e-6, engine
+        assert np.max(np.abs(a["l_m"] - b["l_m"])) < 1e-6, engine
+
+
+def test_an_exception_in_a_policy_stops_the_run_with_it_and_keeps_the_records():
+    calls = []
+
+    def law(obs):
+        calls.append(obs)
+        if len(calls) == 200:
+            raise ZeroDivisionError("my law broke at tick 200")
+        return 0.0, 0.0
+
+    with pytest.raises(ZeroDivisionError, match="tick 200") as caught:
+        dnmm.run("paper-orientation", engine="ideal", duration=5, arm=law)
+    records = caught.value.run["ideal"]
+    assert 150 <= records.ticks <= 202, records.ticks
+    with pytest.raises(TypeError, match="two numbers"):
+        dnmm.run("paper-orientation", engine="ideal", duration=1, arm=lambda obs: "fast")
+    with pytest.raises(TypeError, match="must be a callable"):
+        dnmm.run("paper-orientation", engine="ideal", duration=1, arm=3)
+
+
+def test_the_limits_apply_after_a_python_policy():
+    s = dnmm.Scenario.load("bounded-orientation", set={"simulation.duration_s": 0.5})
+    r = dnmm.run(s, engine="ideal", arm=lambda obs: (100.0, -100.0), platform=lambda obs: (9.0, 9.0))
+    ideal = r["ideal"]
+    assert np.max(np.abs(ideal["u1"])) <= s["limits.u1_rad_s"] + 1e-12
+    assert np.max(np.abs(ideal["u2"])) <= s["limits.u2_rad_s"] + 1e-12
+    assert np.max(np.abs(ideal["v"])) <= s["limits.v_m_s"] + 1e-12

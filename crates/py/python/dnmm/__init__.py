@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from typing import Any, Iterator, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -228,26 +228,54 @@ class Run(Mapping[str, Records]):
         return f"<dnmm.Run {parts}{' (interrupted)' if self.interrupted else ''}>"
 
 
+Policy = Callable[[dict], Tuple[float, float]]
+
+
 def run(
     scenario: Union[Scenario, str, None] = None,
     engine: str = "both",
     duration: Optional[float] = None,
     csv: Union[str, os.PathLike, None] = None,
+    arm: Optional[Policy] = None,
+    platform: Optional[Policy] = None,
 ) -> Run:
     """Runs ``scenario`` (a :class:`Scenario`, or a name or path to load) on ``engine``
     (``"ideal"``, ``"physical"`` or ``"both"``) as ``dnmm run`` does, for ``duration`` seconds
     (default: the scenario's), and returns each engine's records.
 
+    ``arm`` and ``platform`` replace the scenario's arm law (and its strategy) and platform
+    law with your own: each is called every control tick, on every engine, with the
+    observation the Rust laws receive (a dict: ``x_m``, ``y_m``, ``theta_rad``,
+    ``joints_rad``, the platform's ``l_m``, ``theta_err_rad``, ``s_m``, ``curvature_per_m``,
+    ``platform_in_region``, the arm's ``l_m_arm``, ``theta_m_err_rad``, ``s_m_arm``,
+    ``arm_in_region``, and the Jacobians ``k_l``, ``k_s``, ``ee_from_u``, ``ee_m``,
+    ``theta_m_rad``) and returns ``(u1, u2)`` in rad/s, or ``(v, omega)`` in m/s and rad/s; the
+    scenario's actuator limits apply after it, and the records are logged as for the built-in
+    laws. An exception it raises stops the run and is raised here, with the records up to there
+    as its ``run`` attribute.
+
     ``csv`` also writes the command line's CSV there. The GIL is released while the engines
-    step. Ctrl-C stops the run at the next tick and raises ``KeyboardInterrupt``; a CSV asked
-    for holds every tick up to there.
+    step (a Python policy takes it for its call). Ctrl-C stops the run at the next tick and
+    raises ``KeyboardInterrupt``; a CSV asked for holds every tick up to there.
     """
     if not isinstance(scenario, Scenario):
         scenario = Scenario.load(scenario)
     if duration is not None:
         duration = float(duration)
-    raw = _dnmm._run(scenario._inner, engine, duration, None if csv is None else os.fspath(csv))
+    for name, policy in (("arm", arm), ("platform", platform)):
+        if policy is not None and not callable(policy):
+            raise TypeError(f"{name} = {policy!r}: must be a callable (observation dict -> two numbers)")
+    raw = _dnmm._run(
+        scenario._inner, engine, duration, None if csv is None else os.fspath(csv), arm, platform
+    )
     result = Run(raw)
+    failure = raw.failure()
+    if failure is not None:
+        try:
+            failure.run = result
+        except AttributeError:  # pragma: no cover - exceptions without a __dict__
+            pass
+        raise failure
     if result.interrupted:
         raise KeyboardInterrupt(f"dnmm.run interrupted: {result!r}")
     return result
