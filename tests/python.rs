@@ -1,7 +1,9 @@
 //! The Python package `crates/py` as a user gets it: `crates/py/setup.sh` installs it into
 //! `crates/py/.venv` the way `pip install ./crates/py` does (maturin, pyo3), then its pytest
 //! suite (`crates/py/tests/`) runs against this build's `dnmm` binary: scenarios, bad input and
-//! its messages, run records equal to the CLI's CSV bit for bit, the GIL released, Ctrl-C.
+//! its messages, run records equal to the CLI's CSV bit for bit, the GIL released, Ctrl-C,
+//! Python laws, the Gymnasium environment under `check_env`, and `examples/python/` (the
+//! script and the notebook, executed).
 //!
 //! Needs python3 with venv and pip, and PyPI and crates.io; the first build of the extension
 //! module compiles the engine crates again in `target/py` (a few minutes).

@@ -18,8 +18,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, mpsc};
 
 create_exception!(
     _dnmm,
@@ -476,12 +476,178 @@ fn _run(
     })
 }
 
+/// What the stepping policy hands to Python each tick: the arm's Frenet errors and whether it
+/// is in its region, then the joint angles.
+type StepObservation = Vec<f64>;
+
+/// A message from a stepped run's thread.
+enum Step {
+    /// The observation of the coming tick; the thread waits for its arm command.
+    Observe(StepObservation),
+    /// The run ended: `Some(reason)` when the engine stopped early, `None` at its duration.
+    Ended(Option<String>),
+}
+
+/// The arm policy of a stepped run: sends each tick's observation to Python and waits for the
+/// command. A closed channel (Python let the run go) stops the run at the next tick.
+struct StepPolicy {
+    observations: mpsc::SyncSender<Step>,
+    commands: Mutex<mpsc::Receiver<[f64; 2]>>,
+    stop: Arc<AtomicBool>,
+}
+
+impl std::fmt::Debug for StepPolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("an arm commanded step by step from Python")
+    }
+}
+
+impl ArmPolicy for StepPolicy {
+    fn arm_command(&self, obs: &Observation<'_>) -> ArmInput {
+        if self.stop.load(Ordering::Relaxed) {
+            return ArmInput::default();
+        }
+        let mut o = vec![
+            obs.arm.l_m,
+            obs.arm.theta_err_rad,
+            if obs.arm.in_region { 1.0 } else { 0.0 },
+        ];
+        o.extend_from_slice(&obs.sensors.joints_rad);
+        let command = self
+            .observations
+            .send(Step::Observe(o))
+            .ok()
+            .and_then(|()| self.commands.lock().ok()?.recv().ok());
+        match command {
+            Some([u1, u2]) => ArmInput {
+                u1_rad_s: u1,
+                u2_rad_s: u2,
+            },
+            None => {
+                self.stop.store(true, Ordering::Relaxed);
+                ArmInput::default()
+            }
+        }
+    }
+}
+
+/// A run of one engine whose arm Python commands tick by tick (the platform under the
+/// scenario's law): the Gymnasium environment's engine. The closed loop runs in a thread of its
+/// own, exactly as `dnmm.run` runs it, and waits at each tick for the next command.
+#[pyclass(module = "dnmm")]
+struct Stepper {
+    commands: Option<mpsc::SyncSender<[f64; 2]>>,
+    observations: Mutex<mpsc::Receiver<Step>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+#[pymethods]
+impl Stepper {
+    /// Starts `scenario` on `engine` ("ideal" or "physical") and returns the stepper; its
+    /// first observation is the first tick's.
+    #[new]
+    fn new(py: Python<'_>, scenario: &PyScenario, engine: &str) -> PyResult<Self> {
+        let engines = match engine {
+            "ideal" => Engines::Ideal,
+            "physical" => Engines::Physical,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "engine = {other:?}: must be \"ideal\" or \"physical\""
+                )));
+            }
+        };
+        let (name, parsed) = (scenario.name.clone(), scenario.scenario.clone());
+        // Built here, so that a scenario the engine refuses raises at once.
+        let session = py
+            .detach(move || Session::new(&name, parsed, engines))
+            .map_err(run_error)?;
+        let (obs_tx, obs_rx) = mpsc::sync_channel(1);
+        let (cmd_tx, cmd_rx) = mpsc::sync_channel(1);
+        let stop = Arc::new(AtomicBool::new(false));
+        let policy = StepPolicy {
+            observations: obs_tx.clone(),
+            commands: Mutex::new(cmd_rx),
+            stop: Arc::clone(&stop),
+        };
+        let mut session = session.with_arm_policy(Box::new(policy));
+        let thread = std::thread::spawn(move || {
+            let mut null = dnmm_engine::NullSink;
+            let mut sinks = FanOut::new();
+            sinks.push(&mut null);
+            sinks.stop_when(&stop);
+            let reason = match session.run(&mut sinks as &mut dyn TickSink) {
+                Ok(report) => report
+                    .engines
+                    .iter()
+                    .find_map(|e| e.stop.as_ref().map(ToString::to_string)),
+                Err(e) => Some(e.to_string()),
+            };
+            // Never blocks: a closed stepper no longer reads it.
+            let _ = obs_tx.try_send(Step::Ended(reason));
+        });
+        Ok(Self {
+            commands: Some(cmd_tx),
+            observations: Mutex::new(obs_rx),
+            thread: Some(thread),
+        })
+    }
+
+    /// The next observation `[l_m, θ̃_m, in_region, θ_1..θ_n]`, or, when the run has ended,
+    /// `None` and why (`None` at its duration, else the reason the engine stopped).
+    fn observe(&self, py: Python<'_>) -> (Option<Vec<f64>>, Option<String>) {
+        let rx = &self.observations;
+        match py.detach(|| rx.lock().ok().and_then(|rx| rx.recv().ok())) {
+            Some(Step::Observe(o)) => (Some(o), None),
+            Some(Step::Ended(reason)) => (None, reason),
+            None => (None, Some("the run's thread is gone".to_owned())),
+        }
+    }
+
+    /// Commands the arm for the tick just observed (rad/s; the scenario's limits apply).
+    fn act(&self, py: Python<'_>, u1_rad_s: f64, u2_rad_s: f64) -> PyResult<()> {
+        let Some(tx) = &self.commands else {
+            return Err(PyRuntimeError::new_err("the stepped run was closed"));
+        };
+        py.detach(|| tx.send([u1_rad_s, u2_rad_s]))
+            .map_err(|_| PyRuntimeError::new_err("the stepped run has ended"))
+    }
+
+    /// Ends the run (at the next tick) and waits for its thread.
+    fn close(&mut self, py: Python<'_>) {
+        py.detach(|| self.shut_down());
+    }
+}
+
+impl Stepper {
+    /// Drops the command channel, so the thread's next wait for a command stops the run, and
+    /// reads whatever it still hands over until it has ended.
+    fn shut_down(&mut self) {
+        self.commands = None;
+        if let Some(t) = self.thread.take() {
+            while !t.is_finished() {
+                if let Ok(rx) = self.observations.lock() {
+                    while rx.try_recv().is_ok() {}
+                }
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+            let _ = t.join();
+        }
+    }
+}
+
+impl Drop for Stepper {
+    fn drop(&mut self) {
+        self.shut_down();
+    }
+}
+
 /// The extension module.
 #[pymodule]
 fn _dnmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add_class::<PyScenario>()?;
     m.add_class::<RawRun>()?;
+    m.add_class::<Stepper>()?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     Ok(())

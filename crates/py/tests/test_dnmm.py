@@ -241,3 +241,61 @@ def test_the_limits_apply_after_a_python_policy():
     assert np.max(np.abs(ideal["u1"])) <= s["limits.u1_rad_s"] + 1e-12
     assert np.max(np.abs(ideal["u2"])) <= s["limits.u2_rad_s"] + 1e-12
     assert np.max(np.abs(ideal["v"])) <= s["limits.v_m_s"] + 1e-12
+
+
+def test_the_gymnasium_environment_passes_the_checker_and_seeds_reproducibly():
+    gym = pytest.importorskip("gymnasium")
+    from gymnasium.utils.env_checker import check_env
+
+    import dnmm.gym  # noqa: F401  (registers the environment)
+
+    for engine in ("ideal", "physical"):
+        env = gym.make("dnmm/ArmPathFollowing-v0", engine=engine, duration_s=1.0)
+        check_env(env.unwrapped, skip_render_check=True)
+        a, _ = env.reset(seed=3)
+        b, _ = env.reset(seed=3)
+        c, _ = env.reset(seed=4)
+        assert np.array_equal(a, b) and not np.array_equal(a, c), engine
+        steps, total, done = 0, 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(np.zeros(2))
+            assert env.observation_space.contains(obs)
+            total += reward
+            steps += 1
+            done = terminated or truncated
+        # 1 s of 1 ms ticks is 1001 ticks (t = 0 and t = 1 s both run), 10 per step: the 101st
+        # step ends the episode, truncated; the rewards are never positive.
+        assert truncated and not terminated and steps == 101, (engine, steps, info)
+        assert total < 0.0
+        env.close()
+
+
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples/python"
+
+
+def test_the_example_script_runs_and_writes_its_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "gap.png"
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / "compare_engines.py"), str(out)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert out.stat().st_size > 10_000
+    assert "law (19) in Python against the built-in law" in done.stdout
+
+
+def test_the_example_notebook_executes():
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    nb = nbformat.read(EXAMPLES / "compare_engines.ipynb", as_version=4)
+    # Outputs stay out of git: the notebook in the repository has none.
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
+    env_bin = str(Path(sys.executable).parent)
+    os.environ["PATH"] = env_bin + os.pathsep + os.environ.get("PATH", "")
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3").execute()
+    last = nb.cells[-1]["outputs"][0]["data"]["text/plain"]
+    assert "array(" in last
