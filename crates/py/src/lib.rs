@@ -8,7 +8,10 @@
 //! `dnmm.ScenarioError` (a `ValueError`) with the command line's message; nothing here panics
 //! across the boundary (pyo3 turns a panic into a Python exception all the same).
 
-use dnmm_control::{ArmInput, ArmPolicy, Observation, PlatformPolicy, PlatformVelocity};
+use dnmm_control::{
+    ArmErrors, ArmInput, ArmJacobians, ArmPolicy, Observation, PlatformErrors, PlatformPolicy,
+    PlatformVelocity, Sensors,
+};
 use dnmm_engine::{CsvSink, FanOut, RunReport, Summary, TickSink};
 use dnmm_scenario::{Engines, Scenario};
 use dnmm_sim::{Session, SimError};
@@ -258,7 +261,7 @@ impl PyPolicy {
             return None;
         }
         let result = Python::attach(|py| -> PyResult<[f64; 2]> {
-            let dict = observation(py, obs)?;
+            let dict = ObservationData::of(obs).to_dict(py)?;
             let out = self.callable.call1(py, (dict,))?;
             let (a, b): (f64, f64) = out.extract(py).map_err(|_| {
                 pyo3::exceptions::PyTypeError::new_err(format!(
@@ -304,34 +307,54 @@ impl PlatformPolicy for PyPolicy {
     }
 }
 
-/// What a policy receives, as a dict: the sensors, the platform's and the arm's Frenet errors
-/// and the arm's Jacobians (names and units as in `dnmm_control::Observation`).
-fn observation<'py>(py: Python<'py>, obs: &Observation<'_>) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let s = obs.sensors;
-    d.set_item("x_m", s.platform.x_m)?;
-    d.set_item("y_m", s.platform.y_m)?;
-    d.set_item("theta_rad", s.platform.theta_rad)?;
-    d.set_item("joints_rad", s.joints_rad.clone())?;
-    let p = obs.platform;
-    d.set_item("l_m", p.l_m)?;
-    d.set_item("theta_err_rad", p.theta_err_rad)?;
-    d.set_item("s_m", p.s_m)?;
-    d.set_item("curvature_per_m", p.curvature_per_m)?;
-    d.set_item("platform_in_region", p.in_region)?;
-    let a = obs.arm;
-    d.set_item("l_m_arm", a.l_m)?;
-    d.set_item("theta_m_err_rad", a.theta_err_rad)?;
-    d.set_item("s_m_arm", a.s_m)?;
-    d.set_item("arm_in_region", a.in_region)?;
-    let j = obs.arm_jacobians;
-    let m = |x: &nalgebra::Matrix2<f64>| [[x[(0, 0)], x[(0, 1)]], [x[(1, 0)], x[(1, 1)]]];
-    d.set_item("k_l", m(&j.k_l))?;
-    d.set_item("k_s", m(&j.k_s))?;
-    d.set_item("ee_from_u", m(&j.ee_from_u))?;
-    d.set_item("ee_m", [j.ee_m.x, j.ee_m.y])?;
-    d.set_item("theta_m_rad", j.theta_m_rad)?;
-    Ok(d)
+/// What a policy receives (`dnmm_control::Observation`), owned: the sensors, the platform's and
+/// the arm's Frenet errors and the arm's Jacobians.
+#[derive(Clone, Debug)]
+struct ObservationData {
+    sensors: Sensors,
+    platform: PlatformErrors,
+    arm: ArmErrors,
+    jacobians: ArmJacobians,
+}
+
+impl ObservationData {
+    fn of(obs: &Observation<'_>) -> Self {
+        Self {
+            sensors: obs.sensors.clone(),
+            platform: *obs.platform,
+            arm: *obs.arm,
+            jacobians: *obs.arm_jacobians,
+        }
+    }
+
+    /// As Python sees it: a dict under the names docs/python.md lists.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = &self.sensors;
+        d.set_item("x_m", s.platform.x_m)?;
+        d.set_item("y_m", s.platform.y_m)?;
+        d.set_item("theta_rad", s.platform.theta_rad)?;
+        d.set_item("joints_rad", s.joints_rad.clone())?;
+        let p = &self.platform;
+        d.set_item("l_m", p.l_m)?;
+        d.set_item("theta_err_rad", p.theta_err_rad)?;
+        d.set_item("s_m", p.s_m)?;
+        d.set_item("curvature_per_m", p.curvature_per_m)?;
+        d.set_item("platform_in_region", p.in_region)?;
+        let a = &self.arm;
+        d.set_item("l_m_arm", a.l_m)?;
+        d.set_item("theta_m_err_rad", a.theta_err_rad)?;
+        d.set_item("s_m_arm", a.s_m)?;
+        d.set_item("arm_in_region", a.in_region)?;
+        let j = &self.jacobians;
+        let m = |x: &nalgebra::Matrix2<f64>| [[x[(0, 0)], x[(0, 1)]], [x[(1, 0)], x[(1, 1)]]];
+        d.set_item("k_l", m(&j.k_l))?;
+        d.set_item("k_s", m(&j.k_s))?;
+        d.set_item("ee_from_u", m(&j.ee_from_u))?;
+        d.set_item("ee_m", [j.ee_m.x, j.ee_m.y])?;
+        d.set_item("theta_m_rad", j.theta_m_rad)?;
+        Ok(d)
+    }
 }
 
 /// Why a run failed, for Python.
@@ -476,14 +499,10 @@ fn _run(
     })
 }
 
-/// What the stepping policy hands to Python each tick: the arm's Frenet errors and whether it
-/// is in its region, then the joint angles.
-type StepObservation = Vec<f64>;
-
 /// A message from a stepped run's thread.
 enum Step {
     /// The observation of the coming tick; the thread waits for its arm command.
-    Observe(StepObservation),
+    Observe(Box<ObservationData>),
     /// The run ended: `Some(reason)` when the engine stopped early, `None` at its duration.
     Ended(Option<String>),
 }
@@ -507,15 +526,9 @@ impl ArmPolicy for StepPolicy {
         if self.stop.load(Ordering::Relaxed) {
             return ArmInput::default();
         }
-        let mut o = vec![
-            obs.arm.l_m,
-            obs.arm.theta_err_rad,
-            if obs.arm.in_region { 1.0 } else { 0.0 },
-        ];
-        o.extend_from_slice(&obs.sensors.joints_rad);
         let command = self
             .observations
-            .send(Step::Observe(o))
+            .send(Step::Observe(Box::new(ObservationData::of(obs))))
             .ok()
             .and_then(|()| self.commands.lock().ok()?.recv().ok());
         match command {
@@ -531,14 +544,19 @@ impl ArmPolicy for StepPolicy {
     }
 }
 
+/// What a stepped run's thread leaves: its records (the CSV), summaries and report.
+type Recorded = (Vec<u8>, Vec<Summary>, RunReport, dnmm_engine::ArmTask);
+
 /// A run of one engine whose arm Python commands tick by tick (the platform under the
-/// scenario's law): the Gymnasium environment's engine. The closed loop runs in a thread of its
-/// own, exactly as `dnmm.run` runs it, and waits at each tick for the next command.
+/// scenario's law): `dnmm.Session`'s and the Gymnasium environment's engine. The closed loop
+/// runs in a thread of its own, exactly as `dnmm.run` runs it (its records kept as the CSV),
+/// and waits at each tick for the next command.
 #[pyclass(module = "dnmm")]
 struct Stepper {
     commands: Option<mpsc::SyncSender<[f64; 2]>>,
     observations: Mutex<mpsc::Receiver<Step>>,
-    thread: Option<std::thread::JoinHandle<()>>,
+    thread: Option<std::thread::JoinHandle<Result<Recorded, SimError>>>,
+    recorded: Option<Result<Recorded, SimError>>,
 }
 
 #[pymethods]
@@ -569,13 +587,22 @@ impl Stepper {
             commands: Mutex::new(cmd_rx),
             stop: Arc::clone(&stop),
         };
+        let strategy = session.built().controller.strategy().is_some();
         let mut session = session.with_arm_policy(Box::new(policy));
         let thread = std::thread::spawn(move || {
-            let mut null = dnmm_engine::NullSink;
-            let mut sinks = FanOut::new();
-            sinks.push(&mut null);
-            sinks.stop_when(&stop);
-            let reason = match session.run(&mut sinks as &mut dyn TickSink) {
+            let mut buffer: Vec<u8> = Vec::new();
+            let mut summary = session.summary_sink();
+            let arm_task = session.arm_task();
+            let result = {
+                let mut csv =
+                    CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
+                let mut sinks = FanOut::new();
+                sinks.push(&mut csv);
+                sinks.push(&mut summary);
+                sinks.stop_when(&stop);
+                session.run(&mut sinks as &mut dyn TickSink)
+            };
+            let reason = match &result {
                 Ok(report) => report
                     .engines
                     .iter()
@@ -584,23 +611,51 @@ impl Stepper {
             };
             // Never blocks: a closed stepper no longer reads it.
             let _ = obs_tx.try_send(Step::Ended(reason));
+            result.map(|report| (buffer, summary.summaries(), report, arm_task))
         });
         Ok(Self {
             commands: Some(cmd_tx),
             observations: Mutex::new(obs_rx),
             thread: Some(thread),
+            recorded: None,
         })
     }
 
-    /// The next observation `[l_m, θ̃_m, in_region, θ_1..θ_n]`, or, when the run has ended,
+    /// The next tick's observation as a dict (see docs/python.md), or, when the run has ended,
     /// `None` and why (`None` at its duration, else the reason the engine stopped).
-    fn observe(&self, py: Python<'_>) -> (Option<Vec<f64>>, Option<String>) {
+    fn observe<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Option<Bound<'py, PyDict>>, Option<String>)> {
         let rx = &self.observations;
-        match py.detach(|| rx.lock().ok().and_then(|rx| rx.recv().ok())) {
-            Some(Step::Observe(o)) => (Some(o), None),
-            Some(Step::Ended(reason)) => (None, reason),
-            None => (None, Some("the run's thread is gone".to_owned())),
-        }
+        Ok(
+            match py.detach(|| rx.lock().ok().and_then(|rx| rx.recv().ok())) {
+                Some(Step::Observe(o)) => (Some(o.to_dict(py)?), None),
+                Some(Step::Ended(reason)) => (None, reason),
+                None => (None, Some("the run's thread is gone".to_owned())),
+            },
+        )
+    }
+
+    /// Ends the run (at the next tick, if it is still going) and returns its records up to there.
+    fn finish(&mut self, py: Python<'_>) -> PyResult<RawRun> {
+        py.detach(|| self.shut_down());
+        let Some(recorded) = self.recorded.take() else {
+            return Err(PyRuntimeError::new_err(
+                "no records: finish() was called before, or the run's thread panicked",
+            ));
+        };
+        let (buffer, summaries, report, arm_task) = recorded.map_err(run_error)?;
+        let (columns, records) = parse_csv(&String::from_utf8_lossy(&buffer));
+        Ok(RawRun {
+            columns,
+            records,
+            summaries,
+            report,
+            arm_task,
+            interrupted: false,
+            failure: None,
+        })
     }
 
     /// Commands the arm for the tick just observed (rad/s; the scenario's limits apply).
@@ -630,7 +685,7 @@ impl Stepper {
                 }
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
-            let _ = t.join();
+            self.recorded = t.join().ok();
         }
     }
 }

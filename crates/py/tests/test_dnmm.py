@@ -299,3 +299,39 @@ def test_the_example_notebook_executes():
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3").execute()
     last = nb.cells[-1]["outputs"][0]["data"]["text/plain"]
     assert "array(" in last
+
+
+def test_a_session_stepped_by_hand_is_the_run_a_python_law_gives():
+    s = dnmm.Scenario.load("paper-orientation", set={"simulation.duration_s": 1})
+    law = _paper_law_with_orientation(s)
+    with dnmm.Session(s, engines="both") as session:
+        ticks = 0
+        while session.running:
+            obs = session.observe()
+            assert set(obs) <= {"ideal", "physical"}
+            session.step({e: law(o) for e, o in obs.items()})
+            ticks += 1
+        stepped = session.records()
+    assert ticks == 1001 and session.stopped == {"ideal": None, "physical": None}
+    called = dnmm.run(s, engine="both", arm=law)
+    for engine in ("ideal", "physical"):
+        a, b = stepped[engine], called[engine]
+        assert a.ticks == b.ticks == 1001
+        # Each engine steps alone, so its records have its own columns; in a run of both the
+        # CSV has the union, the other engine's diagnostics empty.
+        assert set(a) <= set(b)
+        for c in b:
+            if c in a:
+                assert np.array_equal(a[c], b[c], equal_nan=True), (engine, c)
+            else:
+                assert np.isnan(b[c]).all(), (engine, c)
+        assert a.summary["final_l_m_arm"] == b.summary["final_l_m_arm"]
+
+
+def test_a_session_s_records_stop_where_it_was_left():
+    session = dnmm.Session("paper-orientation", engines="ideal")
+    for _ in range(50):
+        session.step((0.0, 0.0))
+    run = session.records()
+    assert 50 <= run["ideal"].ticks <= 51
+    assert not session.running

@@ -26,7 +26,7 @@ import numpy as np
 from . import _dnmm
 from ._dnmm import ScenarioError
 
-__all__ = ["Scenario", "ScenarioError", "Run", "Records", "run", "scenarios"]
+__all__ = ["Scenario", "ScenarioError", "Run", "Records", "Session", "run", "scenarios"]
 
 
 def scenarios() -> list[str]:
@@ -279,3 +279,96 @@ def run(
     if result.interrupted:
         raise KeyboardInterrupt(f"dnmm.run interrupted: {result!r}")
     return result
+
+
+class Session:
+    """A run you step yourself: each engine's closed loop waits at every control tick for your
+    arm command (the platform follows its path under the scenario's law).
+
+        session = dnmm.Session("bounded-orientation", engines="both")
+        while session.running:
+            obs = session.observe()            # {"ideal": {...}, "physical": {...}}
+            session.step({e: my_law(o) for e, o in obs.items()})
+        run = session.records()                # as dnmm.run returns it
+
+    ``observe()`` gives each running engine's observation of the coming tick, the dict a
+    Python law receives (see :func:`run`); ``step(command)`` hands each engine its ``(u1, u2)``
+    (one pair for all, or a dict per engine) and advances one tick; the scenario's limits apply.
+    An engine whose run ended (its duration, or the physical guard) drops out of
+    ``observe()``; ``stopped`` says why (``None`` at the duration). ``records()`` ends what is
+    still running and returns the records so far. ``run(arm=..., platform=...)`` runs callables
+    instead, as :func:`run` does. Each engine steps in a thread of its own (the engines never
+    interact, so stepping both is the lockstep of ``dnmm run --engine both``).
+    """
+
+    def __init__(self, scenario: Union[Scenario, str, None] = None, engines: str = "both") -> None:
+        if engines not in ("ideal", "physical", "both"):
+            raise ValueError(f'engines = {engines!r}: must be "ideal", "physical" or "both"')
+        self.scenario = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
+        self.engines = ["ideal", "physical"] if engines == "both" else [engines]
+        self._steppers: dict[str, Any] = {}
+        self._pending: dict[str, dict] = {}
+        self.stopped: dict[str, Optional[str]] = {}
+        self._raw: dict[str, Any] = {}
+        for e in self.engines:
+            self._steppers[e] = _dnmm.Stepper(self.scenario._inner, e)
+            self._advance(e)
+
+    def _advance(self, engine: str) -> None:
+        obs, reason = self._steppers[engine].observe()
+        if obs is None:
+            self.stopped[engine] = reason
+            self._raw[engine] = self._steppers.pop(engine).finish()
+            self._pending.pop(engine, None)
+        else:
+            self._pending[engine] = obs
+
+    @property
+    def running(self) -> bool:
+        """Whether an engine still waits for a command."""
+        return bool(self._steppers)
+
+    def observe(self) -> dict[str, dict]:
+        """Each running engine's observation of the coming tick."""
+        return {e: dict(o) for e, o in self._pending.items()}
+
+    def step(self, command: Union[Tuple[float, float], Mapping[str, Tuple[float, float]]]) -> None:
+        """Hands each running engine its arm command (rad/s) and advances it one tick."""
+        for engine in list(self._steppers):
+            u = command[engine] if isinstance(command, Mapping) else command
+            u1, u2 = (float(x) for x in u)
+            self._steppers[engine].act(u1, u2)
+            self._advance(engine)
+
+    def records(self) -> Run:
+        """Ends every engine still running and returns the records up to here, with each
+        engine's summary, as :func:`run` returns them."""
+        for engine in list(self._steppers):
+            self._raw[engine] = self._steppers.pop(engine).finish()
+            self.stopped.setdefault(engine, None)
+        self._pending.clear()
+        merged = Run.__new__(Run)
+        merged._records = {}
+        merged.interrupted = False
+        for engine in self.engines:
+            if engine in self._raw:
+                merged._records.update(Run(self._raw[engine])._records)
+        return merged
+
+    def run(self, arm: Optional[Policy] = None, platform: Optional[Policy] = None, **kwargs) -> Run:
+        """Runs the session's scenario and engines with callables, as :func:`run` does."""
+        engine = "both" if len(self.engines) == 2 else self.engines[0]
+        return run(self.scenario, engine=engine, arm=arm, platform=platform, **kwargs)
+
+    def close(self) -> None:
+        """Ends every engine still running (its records are dropped unless read before)."""
+        for s in self._steppers.values():
+            s.close()
+        self._steppers.clear()
+        self._pending.clear()
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

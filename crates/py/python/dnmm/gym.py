@@ -80,9 +80,8 @@ class ArmPathFollowing(gym.Env):
         self._stepper: Optional[Any] = None
         self._obs: Optional[np.ndarray] = None
 
-    def _observation(self, raw: list) -> np.ndarray:
-        # raw = [l_m, θ̃_m, in_region, θ_1..θ_n]
-        return np.array([raw[0], raw[1], *raw[3:]], dtype=np.float64)
+    def _observation(self, raw: dict) -> np.ndarray:
+        return np.array([raw["l_m_arm"], raw["theta_m_err_rad"], *raw["joints_rad"]], dtype=np.float64)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -104,7 +103,7 @@ class ArmPathFollowing(gym.Env):
         if raw is None:
             raise RuntimeError(f"the run ended before its first tick: {reason}")
         self._obs = self._observation(raw)
-        return self._obs.copy(), {"in_region": bool(raw[2])}
+        return self._obs.copy(), {"in_region": bool(raw["arm_in_region"])}
 
     def step(self, action):
         if self._stepper is None:
@@ -124,7 +123,7 @@ class ArmPathFollowing(gym.Env):
             self._obs = self._observation(raw)
             l_m, theta = self._obs[0], self._obs[1]
             reward -= (l_m**2 / 0.01 + theta**2 / 0.01) * self._dt
-            if not raw[2]:
+            if not raw["arm_in_region"]:
                 terminated = True
                 info["left_region"] = True
                 self.close()
