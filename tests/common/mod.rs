@@ -7,6 +7,7 @@
 
 pub mod finite;
 pub mod rows;
+pub mod rrd;
 pub mod strategy;
 
 use std::net::TcpListener;

@@ -8,8 +8,8 @@
 use crate::args::RunArgs;
 use crate::exit::{Failure, input};
 use dnmm_scenario::{Built, Scenario};
-use dnmm_viz::{RerunSink, SceneInfo};
-use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use dnmm_viz::{DEFAULT_PORT, RerunSink, SceneInfo, answers, socket_of};
+use std::net::SocketAddr;
 use std::time::Duration;
 
 /// An open viewer stream and where it goes.
@@ -39,25 +39,6 @@ impl Viewer {
     }
 }
 
-/// Rerun's default gRPC port.
-const DEFAULT_PORT: u16 = 9876;
-
-fn answers(addr: &SocketAddr) -> bool {
-    TcpStream::connect_timeout(addr, Duration::from_millis(300)).is_ok()
-}
-
-/// host:port of a `rerun+http://host:port/proxy` or `http://host:port` URL.
-fn socket_of(url: &str) -> Option<SocketAddr> {
-    let rest = url.split("://").nth(1).unwrap_or(url);
-    let host_port = rest.split('/').next()?;
-    let with_port = if host_port.contains(':') {
-        host_port.to_owned()
-    } else {
-        format!("{host_port}:{DEFAULT_PORT}")
-    };
-    with_port.to_socket_addrs().ok()?.next()
-}
-
 fn on_path(program: &str) -> bool {
     std::env::var_os("PATH")
         .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(program).is_file()))
@@ -70,41 +51,7 @@ fn has_display() -> bool {
 }
 
 fn scene_info(args: &RunArgs, scenario: &Scenario, built: &Built) -> SceneInfo {
-    let c = &built.controller;
-    let sample = |path: &dyn dnmm_control::Path, from: f64, to: f64| -> Vec<[f64; 2]> {
-        (0..=400)
-            .map(|i| path.point_m(from + (to - from) * f64::from(i) / 400.0))
-            .map(|p| [p.x, p.y])
-            .collect()
-    };
-    let travel = scenario.platform.controller.v_m_s.abs() * scenario.simulation.duration_s;
-    let pp = c.platform_path();
-    let s0 = pp.project_global(built.initial_pose.position_m()).s_m;
-    let (from, to) = if pp.is_closed() {
-        (0.0, pp.length_m())
-    } else {
-        (s0 - 2.0, s0 + travel + 2.0)
-    };
-    let ap = c.arm_path();
-    let arm_to = if ap.length_m().is_finite() {
-        ap.length_m()
-    } else {
-        2.0
-    };
-    SceneInfo {
-        platform_path_m: sample(pp, from, to),
-        arm_path_m: sample(ap, 0.0, arm_to),
-        mount: built.mount,
-        axle_height_m: scenario.physical.platform.wheel_radius_m,
-        arm_reach_m: scenario.arm.link_lengths_m.iter().sum(),
-        input_bounds: [
-            scenario.limits.u1_rad_s,
-            scenario.limits.u2_rad_s,
-            scenario.limits.v_m_s,
-            scenario.limits.omega_rad_s,
-        ],
-        log_every: args.log_every,
-    }
+    SceneInfo::of(scenario, built, args.log_every)
 }
 
 /// The viewer layout, its camera following the physical robot when there is one.

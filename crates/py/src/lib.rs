@@ -15,6 +15,7 @@ use dnmm_control::{
 use dnmm_engine::{CsvSink, FanOut, RunReport, Summary, TickSink};
 use dnmm_scenario::{Engines, Scenario};
 use dnmm_sim::{Session, SimError};
+use dnmm_viz::{RerunSink, SceneInfo};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -159,6 +160,8 @@ struct RawRun {
     interrupted: bool,
     /// The exception a Python policy raised, which stopped the run.
     failure: Option<PyErr>,
+    /// Why the viewer stream stopped taking data during the run, if it did.
+    viewer_lost: Option<String>,
 }
 
 #[pymethods]
@@ -227,6 +230,12 @@ impl RawRun {
     /// The exception a Python policy raised, which stopped the run (`None` if none did).
     fn failure(&self, py: Python<'_>) -> Option<PyErr> {
         self.failure.as_ref().map(|e| e.clone_ref(py))
+    }
+
+    /// Why the viewer stream stopped taking data during the run (`None` if it did not).
+    #[getter]
+    fn viewer_lost(&self) -> Option<String> {
+        self.viewer_lost.clone()
     }
 
     /// Whether Ctrl-C (SIGINT) stopped the run before its end.
@@ -408,7 +417,7 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Records>) {
 /// duration; the Python side's `dnmm.run`. The GIL is released while the engines step, and
 /// Ctrl-C stops the run at the next tick with everything recorded so far.
 #[pyfunction]
-#[pyo3(signature = (scenario, engine="both", duration_s=None, csv=None, arm=None, platform=None))]
+#[pyo3(signature = (scenario, engine="both", duration_s=None, csv=None, arm=None, platform=None, save=None, connect=None, log_every=10))]
 #[allow(clippy::too_many_arguments)]
 fn _run(
     py: Python<'_>,
@@ -418,7 +427,15 @@ fn _run(
     csv: Option<PathBuf>,
     arm: Option<Py<PyAny>>,
     platform: Option<Py<PyAny>>,
+    save: Option<PathBuf>,
+    connect: Option<String>,
+    log_every: u64,
 ) -> PyResult<RawRun> {
+    if log_every == 0 {
+        return Err(PyValueError::new_err(
+            "log_every = 0: log one tick in N to the viewer, N at least 1",
+        ));
+    }
     let engines = match engine {
         "ideal" => Engines::Ideal,
         "physical" => Engines::Physical,
@@ -439,6 +456,12 @@ fn _run(
         more.push(format!("simulation.duration_s={d:?}"));
     }
     let scenario = scenario.with(&more)?;
+    let viewer = viewer_stream(
+        &scenario,
+        engines,
+        (save.as_deref(), connect.as_deref()),
+        log_every,
+    )?;
     let (name, parsed) = (scenario.name.clone(), scenario.scenario.clone());
     let stop = Arc::new(AtomicBool::new(false));
     let signal = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))
@@ -465,18 +488,25 @@ fn _run(
         let mut buffer: Vec<u8> = Vec::new();
         let mut summary = session.summary_sink();
         let arm_task = session.arm_task();
+        let mut viewer = viewer;
         let report = {
             let mut csv = CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
             let mut sinks = FanOut::new();
             sinks.push(&mut csv);
             sinks.push(&mut summary);
+            if let Some(v) = viewer.as_mut() {
+                sinks.push(v);
+            }
             sinks.stop_when(&flag);
             session.run(&mut sinks as &mut dyn TickSink)?
         };
-        Ok((buffer, summary.summaries(), report, arm_task))
+        let lost = viewer.as_ref().and_then(|v| v.lost().map(str::to_owned));
+        // Dropping the stream flushes it: a recording is complete once the run returns.
+        drop(viewer);
+        Ok((buffer, summary.summaries(), report, arm_task, lost))
     });
     signal_hook::low_level::unregister(signal);
-    let (buffer, summaries, report, arm_task) = outcome.map_err(run_error)?;
+    let (buffer, summaries, report, arm_task, viewer_lost) = outcome.map_err(run_error)?;
     // Written before returning: an interrupted run raises KeyboardInterrupt on the way back.
     if let Some(path) = &csv {
         std::fs::write(path, &buffer).map_err(|e| {
@@ -496,7 +526,62 @@ fn _run(
         failure,
         report,
         arm_task,
+        viewer_lost,
     })
+}
+
+/// The Rerun stream `save` (a recording file) or `connect` (a viewer's URL, checked to
+/// answer) asks for, as the command line's `--save` and `--connect` open it; `None` for neither.
+fn viewer_stream(
+    scenario: &PyScenario,
+    engines: Engines,
+    (save, connect): (Option<&std::path::Path>, Option<&str>),
+    log_every: u64,
+) -> PyResult<Option<RerunSink>> {
+    let builder = || rerun::RecordingStreamBuilder::new("dnmm").recording_name(&scenario.name);
+    let (rec, live) = match (save, connect) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "save and connect: give one destination for the viewer stream",
+            ));
+        }
+        (Some(path), None) => {
+            let rec = builder()
+                .save(path)
+                .map_err(|e| PyOSError::new_err(format!("save = {path:?}: {e}")))?;
+            (rec, false)
+        }
+        (None, Some(url)) => {
+            let Some(addr) = dnmm_viz::socket_of(url) else {
+                return Err(PyValueError::new_err(format!(
+                    "connect = {url:?}: not a host:port URL"
+                )));
+            };
+            if !dnmm_viz::answers(&addr) {
+                return Err(PyOSError::new_err(format!(
+                    "connect = {url:?}: no Rerun viewer answers at {addr}"
+                )));
+            }
+            let rec = builder()
+                .connect_grpc_opts(url.to_owned())
+                .map_err(|e| PyOSError::new_err(format!("connect = {url:?}: {e}")))?;
+            (rec, true)
+        }
+        (None, None) => return Ok(None),
+    };
+    let followed = if engines.physical() {
+        "physical"
+    } else {
+        "ideal"
+    };
+    dnmm_viz::send_layout(&rec, followed)
+        .map_err(|e| PyOSError::new_err(format!("sending the viewer layout: {e}")))?;
+    let built = scenario
+        .scenario
+        .build(&scenario.name, engines)
+        .map_err(scenario_error)?;
+    let sink = RerunSink::new(rec, SceneInfo::of(&scenario.scenario, &built, log_every));
+    Ok(Some(if live { sink.live() } else { sink }))
 }
 
 /// A message from a stepped run's thread.
@@ -655,6 +740,7 @@ impl Stepper {
             arm_task,
             interrupted: false,
             failure: None,
+            viewer_lost: None,
         })
     }
 

@@ -335,3 +335,20 @@ def test_a_session_s_records_stop_where_it_was_left():
     run = session.records()
     assert 50 <= run["ideal"].ticks <= 51
     assert not session.running
+
+
+def test_a_run_saves_a_recording_and_refuses_a_viewer_that_is_not_there(tmp_path):
+    path = tmp_path / "run.rrd"
+    dnmm.run("bounded-orientation", engine="both", duration=0.5, save=path)
+    assert path.stat().st_size > 10_000
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(OSError, match="no Rerun viewer answers"):
+        dnmm.run("bounded-orientation", duration=0.1, connect=f"rerun+http://127.0.0.1:{port}/proxy")
+    with pytest.raises(ValueError, match="one destination"):
+        dnmm.run("bounded-orientation", duration=0.1, save=path, connect=True)
+    with pytest.raises(ValueError, match="log_every = 0"):
+        dnmm.run("bounded-orientation", duration=0.1, save=path, log_every=0)

@@ -6,8 +6,10 @@
 //! with their bounds, det K and the physical engine's diagnostics; and the normal force at every
 //! rolling contact as an arrow coloured by its slip.
 //!
-//! The sink is a [`dnmm_engine::TickSink`]: the runner feeds it like the CSV sink. Not here:
-//! where the stream goes (the binary decides: file, viewer, web viewer).
+//! The sink is a [`dnmm_engine::TickSink`]: the runner feeds it like the CSV sink; the scene it
+//! draws around the ticks comes from the scenario ([`SceneInfo::of`]). Not here: where the
+//! stream goes (the command line and the Python package decide: a file, a viewer at an address
+//! checked with [`answers`], the web viewer).
 //!
 //! Rooms: `sink` hands the ticks to a logging thread, `logger` turns each into Rerun entities
 //! (`logger/scene` the static scene and the series' styles), `contacts` draws the contact
@@ -24,6 +26,9 @@ pub use sink::RerunSink;
 
 use dnmm_control::ArmMount;
 use dnmm_engine::{EngineKind, SinkError};
+use dnmm_scenario::{Built, Scenario};
+use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use std::time::Duration;
 
 /// What the sink needs to know about the scene besides the ticks.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,6 +48,73 @@ pub struct SceneInfo {
     pub input_bounds: [Option<f64>; 4],
     /// Log one tick in this many (≥ 1).
     pub log_every: u64,
+}
+
+impl SceneInfo {
+    /// The scene of `scenario` as `built` for a run: its paths sampled (the platform's over the
+    /// stretch the run travels, or whole when closed), the mount, the bounds; one tick logged in
+    /// `log_every`.
+    #[must_use]
+    pub fn of(scenario: &Scenario, built: &Built, log_every: u64) -> Self {
+        let c = &built.controller;
+        let sample = |path: &dyn dnmm_control::Path, from: f64, to: f64| -> Vec<[f64; 2]> {
+            (0..=400)
+                .map(|i| path.point_m(from + (to - from) * f64::from(i) / 400.0))
+                .map(|p| [p.x, p.y])
+                .collect()
+        };
+        let travel = scenario.platform.controller.v_m_s.abs() * scenario.simulation.duration_s;
+        let pp = c.platform_path();
+        let s0 = pp.project_global(built.initial_pose.position_m()).s_m;
+        let (from, to) = if pp.is_closed() {
+            (0.0, pp.length_m())
+        } else {
+            (s0 - 2.0, s0 + travel + 2.0)
+        };
+        let ap = c.arm_path();
+        let arm_to = if ap.length_m().is_finite() {
+            ap.length_m()
+        } else {
+            2.0
+        };
+        Self {
+            platform_path_m: sample(pp, from, to),
+            arm_path_m: sample(ap, 0.0, arm_to),
+            mount: built.mount,
+            axle_height_m: scenario.physical.platform.wheel_radius_m,
+            arm_reach_m: scenario.arm.link_lengths_m.iter().sum(),
+            input_bounds: [
+                scenario.limits.u1_rad_s,
+                scenario.limits.u2_rad_s,
+                scenario.limits.v_m_s,
+                scenario.limits.omega_rad_s,
+            ],
+            log_every,
+        }
+    }
+}
+
+/// Rerun's default gRPC port, where a viewer listens unless told otherwise.
+pub const DEFAULT_PORT: u16 = 9876;
+
+/// Whether something accepts a TCP connection at `addr` within 300 ms: a viewer to stream to.
+#[must_use]
+pub fn answers(addr: &SocketAddr) -> bool {
+    TcpStream::connect_timeout(addr, Duration::from_millis(300)).is_ok()
+}
+
+/// host:port of a `rerun+http://host:port/proxy` or `http://host:port` URL (the default port
+/// when it names none).
+#[must_use]
+pub fn socket_of(url: &str) -> Option<SocketAddr> {
+    let rest = url.split("://").nth(1).unwrap_or(url);
+    let host_port = rest.split('/').next()?;
+    let with_port = if host_port.contains(':') {
+        host_port.to_owned()
+    } else {
+        format!("{host_port}:{DEFAULT_PORT}")
+    };
+    with_port.to_socket_addrs().ok()?.next()
 }
 
 /// Root of the 3D scene.

@@ -238,6 +238,9 @@ def run(
     csv: Union[str, os.PathLike, None] = None,
     arm: Optional[Policy] = None,
     platform: Optional[Policy] = None,
+    save: Union[str, os.PathLike, None] = None,
+    connect: Union[str, bool, None] = None,
+    log_every: int = 10,
 ) -> Run:
     """Runs ``scenario`` (a :class:`Scenario`, or a name or path to load) on ``engine``
     (``"ideal"``, ``"physical"`` or ``"both"``) as ``dnmm run`` does, for ``duration`` seconds
@@ -254,6 +257,12 @@ def run(
     laws. An exception it raises stops the run and is raised here, with the records up to there
     as its ``run`` attribute.
 
+    ``save`` records the run for the Rerun viewer in that file (``rerun FILE.rrd`` opens it), as
+    ``dnmm run --save`` does; ``connect`` streams it live to a viewer (``True``: the one
+    listening on Rerun's default port, else its URL), as ``--connect`` does, refusing a URL
+    where no viewer answers; ``log_every`` logs one tick in N to it (10, as the command line).
+    Without either nothing is logged for a viewer.
+
     ``csv`` also writes the command line's CSV there. The GIL is released while the engines
     step (a Python policy takes it for its call). Ctrl-C stops the run at the next tick and
     raises ``KeyboardInterrupt``; a CSV asked for holds every tick up to there.
@@ -265,9 +274,28 @@ def run(
     for name, policy in (("arm", arm), ("platform", platform)):
         if policy is not None and not callable(policy):
             raise TypeError(f"{name} = {policy!r}: must be a callable (observation dict -> two numbers)")
+    if connect is True:
+        connect = "rerun+http://127.0.0.1:9876/proxy"
+    elif connect is False:
+        connect = None
     raw = _dnmm._run(
-        scenario._inner, engine, duration, None if csv is None else os.fspath(csv), arm, platform
+        scenario._inner,
+        engine,
+        duration,
+        None if csv is None else os.fspath(csv),
+        arm,
+        platform,
+        None if save is None else os.fspath(save),
+        connect,
+        int(log_every),
     )
+    if raw.viewer_lost is not None:
+        import warnings
+
+        warnings.warn(
+            f"the viewer went away during the run ({raw.viewer_lost}); the records are complete",
+            stacklevel=2,
+        )
     result = Run(raw)
     failure = raw.failure()
     if failure is not None:
