@@ -8,7 +8,7 @@
 use crate::args::RunArgs;
 use crate::exit::{Failure, input};
 use dnmm_scenario::{Built, Scenario};
-use dnmm_viz::{DEFAULT_PORT, RerunSink, SceneInfo, answers, socket_of};
+use dnmm_viz::{DEFAULT_PORT, RerunSink, SceneInfo, answers, can_spawn_viewer, socket_of};
 use std::net::SocketAddr;
 use std::time::Duration;
 
@@ -37,17 +37,6 @@ impl Viewer {
             }
         }
     }
-}
-
-fn on_path(program: &str) -> bool {
-    std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(program).is_file()))
-}
-
-fn has_display() -> bool {
-    ["DISPLAY", "WAYLAND_DISPLAY"]
-        .iter()
-        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
 }
 
 fn scene_info(args: &RunArgs, scenario: &Scenario, built: &Built) -> SceneInfo {
@@ -101,7 +90,7 @@ pub fn open(
             ))
         })?;
         (rec, format!("the viewer listening on port {DEFAULT_PORT}"))
-    } else if on_path("rerun") && has_display() {
+    } else if can_spawn_viewer() {
         let rec = builder()
             .spawn()
             .map_err(|e| input(anyhow::anyhow!("spawning the Rerun viewer: {e}")))?;

@@ -551,6 +551,27 @@ fn viewer_stream(
                 .map_err(|e| PyOSError::new_err(format!("save = {path:?}: {e}")))?;
             (rec, false)
         }
+        (None, Some("default")) => {
+            // As the command line's default: the viewer on Rerun's port, else a new window.
+            let local = std::net::SocketAddr::from(([127, 0, 0, 1], dnmm_viz::DEFAULT_PORT));
+            if dnmm_viz::answers(&local) {
+                let rec = builder().connect_grpc().map_err(|e| {
+                    PyOSError::new_err(format!("connect = True: the viewer on port 9876: {e}"))
+                })?;
+                (rec, true)
+            } else if dnmm_viz::can_spawn_viewer() {
+                let rec = builder().spawn().map_err(|e| {
+                    PyOSError::new_err(format!("connect = True: spawning the Rerun viewer: {e}"))
+                })?;
+                (rec, true)
+            } else {
+                return Err(PyOSError::new_err(
+                    "connect = True: no Rerun viewer listens on port 9876 and none can be opened \
+                     here (`rerun` on the PATH and a display): start one (`rerun`, or \
+                     `rerun --serve-web` for a browser), or record with save=",
+                ));
+            }
+        }
         (None, Some(url)) => {
             let Some(addr) = dnmm_viz::socket_of(url) else {
                 return Err(PyValueError::new_err(format!(

@@ -352,3 +352,19 @@ def test_a_run_saves_a_recording_and_refuses_a_viewer_that_is_not_there(tmp_path
         dnmm.run("bounded-orientation", duration=0.1, save=path, connect=True)
     with pytest.raises(ValueError, match="log_every = 0"):
         dnmm.run("bounded-orientation", duration=0.1, save=path, log_every=0)
+
+
+def test_connect_true_picks_a_viewer_as_the_command_line_does_or_says_why_not():
+    import socket
+
+    with socket.socket() as s:
+        taken = s.connect_ex(("127.0.0.1", 9876)) == 0
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    script = "import dnmm; dnmm.run('bounded-orientation', engine='ideal', duration=0.1, connect=True)"
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env)
+    if taken:
+        # A viewer listens on Rerun's port: the run streams to it.
+        assert done.returncode == 0, done.stderr
+    else:
+        assert done.returncode != 0
+        assert "no Rerun viewer listens on port 9876 and none can be opened here" in done.stderr

@@ -117,6 +117,17 @@ pub fn socket_of(url: &str) -> Option<SocketAddr> {
     with_port.to_socket_addrs().ok()?.next()
 }
 
+/// Whether a native viewer can be opened here: `rerun` on the `PATH` and a display.
+#[must_use]
+pub fn can_spawn_viewer() -> bool {
+    let on_path = std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join("rerun").is_file()));
+    let display = ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()));
+    on_path && display
+}
+
 /// Root of the 3D scene.
 pub const WORLD: &str = "world";
 /// Root of the time series.

@@ -258,8 +258,9 @@ def run(
     as its ``run`` attribute.
 
     ``save`` records the run for the Rerun viewer in that file (``rerun FILE.rrd`` opens it), as
-    ``dnmm run --save`` does; ``connect`` streams it live to a viewer (``True``: the one
-    listening on Rerun's default port, else its URL), as ``--connect`` does, refusing a URL
+    ``dnmm run --save`` does; ``connect`` streams it live to a viewer: ``True`` as ``dnmm run``
+    picks one (the viewer listening on Rerun's default port, else a new viewer window when
+    ``rerun`` is on the PATH and a display exists), or a URL as ``--connect`` takes, refused
     where no viewer answers; ``log_every`` logs one tick in N to it (10, as the command line).
     Without either nothing is logged for a viewer.
 
@@ -275,7 +276,7 @@ def run(
         if policy is not None and not callable(policy):
             raise TypeError(f"{name} = {policy!r}: must be a callable (observation dict -> two numbers)")
     if connect is True:
-        connect = "rerun+http://127.0.0.1:9876/proxy"
+        connect = "default"
     elif connect is False:
         connect = None
     raw = _dnmm._run(
