@@ -20,7 +20,7 @@ pub struct Viewer {
     pub destination: String,
     /// The web viewer server, when the stream goes to it: it must outlive the run (Rerun does
     /// not export its type; dropping it stops the server).
-    pub web: Option<Box<dyn std::any::Any>>,
+    pub web: Option<Box<dyn std::any::Any + Send>>,
 }
 
 impl Viewer {
@@ -121,37 +121,22 @@ fn serve_web(
     scenario: &Scenario,
     built: &Built,
 ) -> Result<Option<Viewer>, Failure> {
-    let grpc_port = args.grpc_port;
-    let rec = builder
-        .serve_grpc_opts("127.0.0.1", grpc_port, rerun::ServerOptions::default())
-        .map_err(|e| {
-            input(anyhow::anyhow!(
-                "serving the recording on port {grpc_port}: {e}"
-            ))
-        })?;
-    layout(&rec, args)?;
-    let config = rerun::web_viewer::WebViewerConfig {
-        bind_ip: "127.0.0.1".to_owned(),
-        web_port: args.web_port.into(),
-        connect_to: vec![format!("rerun+http://127.0.0.1:{grpc_port}/proxy")],
-        open_browser: false,
-        ..Default::default()
-    };
-    let web = rerun::serve_web_viewer(config).map_err(|e| {
+    let served = dnmm_viz::serve_web(builder, args.grpc_port, args.web_port).map_err(|e| {
         input(anyhow::anyhow!(
-            "--web-port {}: cannot serve the web viewer: {e}",
+            "--grpc-port {} / --web-port {}: {e}",
+            args.grpc_port,
             args.web_port
         ))
     })?;
-    let url = format!(
-        "{}?url=rerun%2Bhttp://127.0.0.1:{grpc_port}/proxy",
-        web.server_url()
-    );
+    layout(&served.rec, args)?;
     // The URL goes to stdout even with --quiet: without it the stream is useless.
-    println!("no native viewer here: open {url} in a browser (web viewer on localhost)");
+    println!(
+        "no native viewer here: open {} in a browser (web viewer on localhost)",
+        served.url
+    );
     Ok(Some(Viewer {
-        sink: RerunSink::new(rec, scene_info(args, scenario, built)).live(),
-        destination: url,
-        web: Some(Box::new(web)),
+        sink: RerunSink::new(served.rec, scene_info(args, scenario, built)).live(),
+        destination: served.url,
+        web: Some(served.server),
     }))
 }

@@ -162,6 +162,8 @@ struct RawRun {
     failure: Option<PyErr>,
     /// Why the viewer stream stopped taking data during the run, if it did.
     viewer_lost: Option<String>,
+    /// The web viewer serving the run, when it went to one.
+    web: Mutex<Option<Py<WebViewer>>>,
 }
 
 #[pymethods]
@@ -230,6 +232,14 @@ impl RawRun {
     /// The exception a Python policy raised, which stopped the run (`None` if none did).
     fn failure(&self, py: Python<'_>) -> Option<PyErr> {
         self.failure.as_ref().map(|e| e.clone_ref(py))
+    }
+
+    /// The web viewer serving this run (`None` unless the run went to one).
+    fn web_viewer(&self, py: Python<'_>) -> Option<Py<WebViewer>> {
+        self.web
+            .lock()
+            .ok()
+            .and_then(|w| w.as_ref().map(|w| w.clone_ref(py)))
     }
 
     /// Why the viewer stream stopped taking data during the run (`None` if it did not).
@@ -488,7 +498,10 @@ fn _run(
         let mut buffer: Vec<u8> = Vec::new();
         let mut summary = session.summary_sink();
         let arm_task = session.arm_task();
-        let mut viewer = viewer;
+        let (mut viewer, web) = match viewer {
+            Some(Stream { sink, web }) => (Some(sink), web),
+            None => (None, None),
+        };
         let report = {
             let mut csv = CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
             let mut sinks = FanOut::new();
@@ -501,12 +514,19 @@ fn _run(
             session.run(&mut sinks as &mut dyn TickSink)?
         };
         let lost = viewer.as_ref().and_then(|v| v.lost().map(str::to_owned));
-        // Dropping the stream flushes it: a recording is complete once the run returns.
-        drop(viewer);
-        Ok((buffer, summary.summaries(), report, arm_task, lost))
+        // A web viewer keeps its stream (and so the data it serves); any other stream is
+        // flushed by dropping it: a recording is complete once the run returns.
+        let web = match (web, viewer) {
+            (Some((url, server)), Some(sink)) => Some(WebViewer {
+                url,
+                held: Mutex::new(Some((sink, server))),
+            }),
+            _ => None,
+        };
+        Ok((buffer, summary.summaries(), report, arm_task, lost, web))
     });
     signal_hook::low_level::unregister(signal);
-    let (buffer, summaries, report, arm_task, viewer_lost) = outcome.map_err(run_error)?;
+    let (buffer, summaries, report, arm_task, viewer_lost, web) = outcome.map_err(run_error)?;
     // Written before returning: an interrupted run raises KeyboardInterrupt on the way back.
     if let Some(path) = &csv {
         std::fs::write(path, &buffer).map_err(|e| {
@@ -527,6 +547,7 @@ fn _run(
         report,
         arm_task,
         viewer_lost,
+        web: Mutex::new(web.map(|w| Py::new(py, w)).transpose()?),
     })
 }
 
@@ -537,7 +558,8 @@ fn viewer_stream(
     engines: Engines,
     (save, connect): (Option<&std::path::Path>, Option<&str>),
     log_every: u64,
-) -> PyResult<Option<RerunSink>> {
+) -> PyResult<Option<Stream>> {
+    let mut web = None;
     let builder = || rerun::RecordingStreamBuilder::new("dnmm").recording_name(&scenario.name);
     let (rec, live) = match (save, connect) {
         (Some(_), Some(_)) => {
@@ -565,11 +587,17 @@ fn viewer_stream(
                 })?;
                 (rec, true)
             } else {
-                return Err(PyOSError::new_err(
-                    "connect = True: no Rerun viewer listens on port 9876 and none can be opened \
-                     here (`rerun` on the PATH and a display): start one (`rerun`, or \
-                     `rerun --serve-web` for a browser), or record with save=",
-                ));
+                // As the command line does without a viewer: the bundled web viewer on
+                // localhost, serving the recording for as long as the run's viewer lives.
+                let served =
+                    dnmm_viz::serve_web(builder(), WEB_GRPC_PORT, WEB_PORT).map_err(|e| {
+                        PyOSError::new_err(format!(
+                            "connect = True: {e} (a previous run's viewer still serving? \
+                         run.viewer.close())"
+                        ))
+                    })?;
+                web = Some((served.url, served.server));
+                (served.rec, true)
             }
         }
         (None, Some(url)) => {
@@ -602,7 +630,49 @@ fn viewer_stream(
         .build(&scenario.name, engines)
         .map_err(scenario_error)?;
     let sink = RerunSink::new(rec, SceneInfo::of(&scenario.scenario, &built, log_every));
-    Ok(Some(if live { sink.live() } else { sink }))
+    Ok(Some(Stream {
+        sink: if live { sink.live() } else { sink },
+        web,
+    }))
+}
+
+/// The command line's ports for the web viewer and the recording it reads.
+const WEB_PORT: u16 = 9090;
+const WEB_GRPC_PORT: u16 = 9876;
+
+/// A run's viewer stream: the sink, and the web viewer serving it when there is one.
+struct Stream {
+    sink: RerunSink,
+    /// The web viewer's URL and its server (dropping it stops the server).
+    web: Option<(String, Box<dyn std::any::Any + Send>)>,
+}
+
+/// The web viewer a run served (`connect=True` with no viewer to reach): it keeps serving the
+/// recording until closed or dropped.
+#[pyclass(module = "dnmm")]
+struct WebViewer {
+    url: String,
+    held: Mutex<Option<(RerunSink, Box<dyn std::any::Any + Send>)>>,
+}
+
+#[pymethods]
+impl WebViewer {
+    /// Where to open it in a browser.
+    #[getter]
+    fn url(&self) -> String {
+        self.url.clone()
+    }
+
+    /// Stops serving.
+    fn close(&self) {
+        if let Ok(mut held) = self.held.lock() {
+            held.take();
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!("dnmm.WebViewer({:?})", self.url)
+    }
 }
 
 /// A message from a stepped run's thread.
@@ -762,6 +832,7 @@ impl Stepper {
             interrupted: false,
             failure: None,
             viewer_lost: None,
+            web: Mutex::new(None),
         })
     }
 
@@ -810,6 +881,7 @@ fn _dnmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_class::<RawRun>()?;
     m.add_class::<Stepper>()?;
+    m.add_class::<WebViewer>()?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     Ok(())

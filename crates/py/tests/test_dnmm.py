@@ -354,7 +354,7 @@ def test_a_run_saves_a_recording_and_refuses_a_viewer_that_is_not_there(tmp_path
         dnmm.run("bounded-orientation", duration=0.1, save=path, log_every=0)
 
 
-def test_connect_true_picks_a_viewer_as_the_command_line_does_or_says_why_not():
+def test_connect_true_picks_a_viewer_as_the_command_line_does():
     import socket
 
     with socket.socket() as s:
@@ -362,9 +362,29 @@ def test_connect_true_picks_a_viewer_as_the_command_line_does_or_says_why_not():
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     script = "import dnmm; dnmm.run('bounded-orientation', engine='ideal', duration=0.1, connect=True)"
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env)
-    if taken:
-        # A viewer listens on Rerun's port: the run streams to it.
-        assert done.returncode == 0, done.stderr
-    else:
-        assert done.returncode != 0
-        assert "no Rerun viewer listens on port 9876 and none can be opened here" in done.stderr
+    assert done.returncode == 0, done.stderr
+    if not taken:
+        # Nothing to reach and no display: the bundled web viewer, its URL printed.
+        assert "no native viewer here: open http://" in done.stdout, done.stdout
+
+
+def test_a_web_viewer_serves_the_run_until_closed():
+    import socket
+    import urllib.request
+
+    with socket.socket() as s:
+        if s.connect_ex(("127.0.0.1", 9876)) == 0:
+            pytest.fail("a viewer already listens on port 9876: this test needs it free")
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    script = textwrap.dedent(
+        """
+        import dnmm, sys, urllib.request
+        run = dnmm.run("bounded-orientation", engine="ideal", duration=0.2, connect=True)
+        page = urllib.request.urlopen(run.viewer.url.split("?")[0], timeout=10).read()
+        print("served", len(page), flush=True)
+        run.viewer.close()
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "served" in done.stdout and "no native viewer here: open http://127.0.0.1:9090" in done.stdout, done.stdout

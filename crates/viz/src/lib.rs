@@ -128,6 +128,49 @@ pub fn can_spawn_viewer() -> bool {
     on_path && display
 }
 
+/// A recording served on localhost with the bundled web viewer beside it.
+pub struct WebServed {
+    /// The recording stream, served over gRPC.
+    pub rec: rerun::RecordingStream,
+    /// The URL that opens the viewer on the recording.
+    pub url: String,
+    /// The web viewer's server: dropping it stops the server (Rerun does not export its type).
+    pub server: Box<dyn std::any::Any + Send>,
+}
+
+/// Serves `builder`'s recording on `127.0.0.1:grpc_port` and the bundled web viewer on
+/// `127.0.0.1:web_port`, pointed at it. The error says which port failed and why.
+///
+/// # Errors
+/// A port that cannot be bound.
+pub fn serve_web(
+    builder: rerun::RecordingStreamBuilder,
+    grpc_port: u16,
+    web_port: u16,
+) -> Result<WebServed, String> {
+    let rec = builder
+        .serve_grpc_opts("127.0.0.1", grpc_port, rerun::ServerOptions::default())
+        .map_err(|e| format!("serving the recording on port {grpc_port}: {e}"))?;
+    let config = rerun::web_viewer::WebViewerConfig {
+        bind_ip: "127.0.0.1".to_owned(),
+        web_port: web_port.into(),
+        connect_to: vec![format!("rerun+http://127.0.0.1:{grpc_port}/proxy")],
+        open_browser: false,
+        ..Default::default()
+    };
+    let server = rerun::serve_web_viewer(config)
+        .map_err(|e| format!("cannot serve the web viewer on port {web_port}: {e}"))?;
+    let url = format!(
+        "{}?url=rerun%2Bhttp://127.0.0.1:{grpc_port}/proxy",
+        server.server_url()
+    );
+    Ok(WebServed {
+        rec,
+        url,
+        server: Box::new(server),
+    })
+}
+
 /// Root of the 3D scene.
 pub const WORLD: &str = "world";
 /// Root of the time series.

@@ -187,6 +187,7 @@ class Run(Mapping[str, Records]):
     """A finished run: ``run["ideal"]``, ``run["physical"]`` are each engine's :class:`Records`."""
 
     def __init__(self, raw: Any) -> None:
+        self.viewer = None
         columns = list(raw.columns)
         summaries = {s["engine"]: s for s in json.loads(raw.summaries_json())}
         self._records: dict[str, Records] = {}
@@ -198,6 +199,10 @@ class Run(Mapping[str, Records]):
                 empty = np.empty((len(columns), 0))
                 self._records[engine] = Records(engine, columns, empty, summaries[engine])
         self.interrupted: bool = raw.interrupted
+        #: The web viewer serving this run (``connect=True`` with no viewer to reach): open
+        #: ``run.viewer.url`` in a browser; it serves until ``run.viewer.close()`` or until the
+        #: run is garbage-collected. ``None`` otherwise.
+        self.viewer = raw.web_viewer()
 
     def __getitem__(self, engine: str) -> Records:
         return self._records[engine]
@@ -260,7 +265,8 @@ def run(
     ``save`` records the run for the Rerun viewer in that file (``rerun FILE.rrd`` opens it), as
     ``dnmm run --save`` does; ``connect`` streams it live to a viewer: ``True`` as ``dnmm run``
     picks one (the viewer listening on Rerun's default port, else a new viewer window when
-    ``rerun`` is on the PATH and a display exists), or a URL as ``--connect`` takes, refused
+    ``rerun`` is on the PATH and a display exists, else the bundled web viewer on localhost,
+    whose URL is printed and kept in ``run.viewer``), or a URL as ``--connect`` takes, refused
     where no viewer answers; ``log_every`` logs one tick in N to it (10, as the command line).
     Without either nothing is logged for a viewer.
 
@@ -298,6 +304,8 @@ def run(
             stacklevel=2,
         )
     result = Run(raw)
+    if result.viewer is not None:
+        print(f"no native viewer here: open {result.viewer.url} in a browser (web viewer on localhost)")
     failure = raw.failure()
     if failure is not None:
         try:
