@@ -376,6 +376,31 @@ impl ObservationData {
     }
 }
 
+/// Runs `session` to its end (or until `stop` is set) into the records `dnmm.run` returns: the
+/// command line's CSV in memory and each engine's summary, with `viewer` beside them.
+fn record(
+    session: &mut Session,
+    viewer: Option<&mut dyn TickSink>,
+    stop: &AtomicBool,
+) -> Result<Recorded, SimError> {
+    let strategy = session.built().controller.strategy().is_some();
+    let mut buffer: Vec<u8> = Vec::new();
+    let mut summary = session.summary_sink();
+    let arm_task = session.arm_task();
+    let report = {
+        let mut csv = CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
+        let mut sinks = FanOut::new();
+        sinks.push(&mut csv);
+        sinks.push(&mut summary);
+        if let Some(v) = viewer {
+            sinks.push(v);
+        }
+        sinks.stop_when(stop);
+        session.run(&mut sinks as &mut dyn TickSink)?
+    };
+    Ok((buffer, summary.summaries(), report, arm_task))
+}
+
 /// Why a run failed, for Python.
 fn run_error(e: SimError) -> PyErr {
     match e {
@@ -466,12 +491,7 @@ fn _run(
         more.push(format!("simulation.duration_s={d:?}"));
     }
     let scenario = scenario.with(&more)?;
-    let viewer = viewer_stream(
-        &scenario,
-        engines,
-        (save.as_deref(), connect.as_deref()),
-        log_every,
-    )?;
+    let viewer = viewer_stream(&scenario, engines, (save.as_deref(), connect.as_deref()))?;
     let (name, parsed) = (scenario.name.clone(), scenario.scenario.clone());
     let stop = Arc::new(AtomicBool::new(false));
     let signal = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))
@@ -494,25 +514,20 @@ fn _run(
         if let Some(p) = platform {
             session = session.with_platform_policy(p);
         }
-        let strategy = session.built().controller.strategy().is_some();
-        let mut buffer: Vec<u8> = Vec::new();
-        let mut summary = session.summary_sink();
-        let arm_task = session.arm_task();
+        // The scene drawn around the ticks, from the session's own build of the scenario.
         let (mut viewer, web) = match viewer {
-            Some(Stream { sink, web }) => (Some(sink), web),
+            Some(Stream { rec, live, web }) => {
+                let scene = SceneInfo::of(session.scenario(), session.built(), log_every);
+                let sink = RerunSink::new(rec, scene);
+                (Some(if live { sink.live() } else { sink }), web)
+            }
             None => (None, None),
         };
-        let report = {
-            let mut csv = CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
-            let mut sinks = FanOut::new();
-            sinks.push(&mut csv);
-            sinks.push(&mut summary);
-            if let Some(v) = viewer.as_mut() {
-                sinks.push(v);
-            }
-            sinks.stop_when(&flag);
-            session.run(&mut sinks as &mut dyn TickSink)?
-        };
+        let (buffer, summaries, report, arm_task) = record(
+            &mut session,
+            viewer.as_mut().map(|v| v as &mut dyn TickSink),
+            &flag,
+        )?;
         let lost = viewer.as_ref().and_then(|v| v.lost().map(str::to_owned));
         // A web viewer keeps its stream (and so the data it serves); any other stream is
         // flushed by dropping it: a recording is complete once the run returns.
@@ -523,7 +538,7 @@ fn _run(
             }),
             _ => None,
         };
-        Ok((buffer, summary.summaries(), report, arm_task, lost, web))
+        Ok((buffer, summaries, report, arm_task, lost, web))
     });
     signal_hook::low_level::unregister(signal);
     let (buffer, summaries, report, arm_task, viewer_lost, web) = outcome.map_err(run_error)?;
@@ -557,7 +572,6 @@ fn viewer_stream(
     scenario: &PyScenario,
     engines: Engines,
     (save, connect): (Option<&std::path::Path>, Option<&str>),
-    log_every: u64,
 ) -> PyResult<Option<Stream>> {
     let mut web = None;
     let builder = || rerun::RecordingStreamBuilder::new("dnmm").recording_name(&scenario.name);
@@ -625,24 +639,18 @@ fn viewer_stream(
     };
     dnmm_viz::send_layout(&rec, followed)
         .map_err(|e| PyOSError::new_err(format!("sending the viewer layout: {e}")))?;
-    let built = scenario
-        .scenario
-        .build(&scenario.name, engines)
-        .map_err(scenario_error)?;
-    let sink = RerunSink::new(rec, SceneInfo::of(&scenario.scenario, &built, log_every));
-    Ok(Some(Stream {
-        sink: if live { sink.live() } else { sink },
-        web,
-    }))
+    Ok(Some(Stream { rec, live, web }))
 }
 
 /// The command line's ports for the web viewer and the recording it reads.
 const WEB_PORT: u16 = 9090;
 const WEB_GRPC_PORT: u16 = 9876;
 
-/// A run's viewer stream: the sink, and the web viewer serving it when there is one.
+/// A run's viewer stream, opened before the run (so a bad destination raises at once): the
+/// recording, whether it goes to a live viewer, and the web viewer serving it when there is one.
 struct Stream {
-    sink: RerunSink,
+    rec: rerun::RecordingStream,
+    live: bool,
     /// The web viewer's URL and its server (dropping it stops the server).
     web: Option<(String, Box<dyn std::any::Any + Send>)>,
 }
@@ -763,23 +771,11 @@ impl Stepper {
             commands: Mutex::new(cmd_rx),
             stop: Arc::clone(&stop),
         };
-        let strategy = session.built().controller.strategy().is_some();
         let mut session = session.with_arm_policy(Box::new(policy));
         let thread = std::thread::spawn(move || {
-            let mut buffer: Vec<u8> = Vec::new();
-            let mut summary = session.summary_sink();
-            let arm_task = session.arm_task();
-            let result = {
-                let mut csv =
-                    CsvSink::new(&mut buffer, "the run's records").with_arm_phase(strategy);
-                let mut sinks = FanOut::new();
-                sinks.push(&mut csv);
-                sinks.push(&mut summary);
-                sinks.stop_when(&stop);
-                session.run(&mut sinks as &mut dyn TickSink)
-            };
+            let result = record(&mut session, None, &stop);
             let reason = match &result {
-                Ok(report) => report
+                Ok((_, _, report, _)) => report
                     .engines
                     .iter()
                     .find_map(|e| e.stop.as_ref().map(ToString::to_string)),
@@ -787,7 +783,7 @@ impl Stepper {
             };
             // Never blocks: a closed stepper no longer reads it.
             let _ = obs_tx.try_send(Step::Ended(reason));
-            result.map(|report| (buffer, summary.summaries(), report, arm_task))
+            result
         });
         Ok(Self {
             commands: Some(cmd_tx),
